@@ -1,0 +1,20 @@
+//! shpb-study: an explicit 3D material point method (CPDI1, USL, leapfrog) for the
+//! Split-Hopkinson-Pressure-Bar experiment after Maassen et al. (Comp. Part. Mech. 2021),
+//! with finite J2 plasticity, rigid-plane penalty contact, parameter studies and calibration.
+//!
+//! Units are SI throughout: m, s, kg, Pa, N.
+//!
+//! Module map (data flows top to bottom):
+//! - [`mesh`]: hexahedral specimen meshes (cylinder presets B0–B6, Gmsh import) and grid presets G0–G5.
+//! - [`material`]: the [`material::Material`] trait, Neo-Hooke (Eq. 12) and finite J2 plasticity (Eq. 9–13).
+//! - [`mpm`]: the solver core: background grid, CPDI1 particle domains, one USL time step (Table 3),
+//!   rigid-plane contact (section 2.1).
+//! - [`shpb`]: the SHPB case file and model: specimen between two rigid planes, forces f_i, f_t, f_a (Eq. 14).
+//! - [`output`]: ParaView (.vtu/.pvd) snapshots, tables and atomic file writes.
+#![warn(missing_docs)]
+
+pub mod material;
+pub mod mesh;
+pub mod mpm;
+pub mod output;
+pub mod shpb;

@@ -1,0 +1,64 @@
+//! Constitutive laws for one material point.
+//!
+//! Every law works on the same history, [`PointState`]: the elastic left Cauchy–Green tensor
+//! `b_e = F_e F_e^T` and the accumulated plastic arc length `alpha`. The solver hands a law the
+//! incremental deformation gradient `ΔF = F_{n+1} F_n^{-1}` (Eq. 6); the law updates the history
+//! and returns the Kirchhoff stress `τ` (Eq. 11). The Cauchy stress is `σ = τ / J`.
+
+mod neo_hooke;
+mod params;
+
+pub use neo_hooke::NeoHooke;
+pub use params::MaterialParams;
+
+use nalgebra::Matrix3;
+
+/// History variables of one material point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointState {
+    /// Elastic left Cauchy–Green tensor `b_e = F_e F_e^T` (symmetric, positive definite).
+    pub be: Matrix3<f64>,
+    /// Accumulated plastic arc length `alpha` (Eq. 10), dimensionless.
+    pub alpha: f64,
+}
+
+impl Default for PointState {
+    /// The undeformed, virgin state: `b_e = I`, `alpha = 0`.
+    fn default() -> Self {
+        Self { be: Matrix3::identity(), alpha: 0.0 }
+    }
+}
+
+/// Why a stress update failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MaterialError {
+    /// The deformation inverts the point (`det F <= 0`) or produces a non-finite value.
+    #[error("inadmissible deformation: det(F) = {det}")]
+    Inadmissible {
+        /// The offending determinant.
+        det: f64,
+    },
+    /// The local Newton iteration of the return map did not converge.
+    #[error("return map did not converge in {iterations} iterations (residual {residual:e})")]
+    NoConvergence {
+        /// Iterations spent.
+        iterations: usize,
+        /// Residual norm reached.
+        residual: f64,
+    },
+}
+
+/// A constitutive law: maps the incremental deformation of one point to its new stress.
+pub trait Material: Send + Sync {
+    /// Update `state` for the incremental deformation gradient `delta_f = F_{n+1} F_n^{-1}` and
+    /// return the Kirchhoff stress `τ_{n+1}` in Pa.
+    fn update(
+        &self,
+        delta_f: &Matrix3<f64>,
+        state: &mut PointState,
+    ) -> Result<Matrix3<f64>, MaterialError>;
+    /// Mass density in the reference configuration, kg/m³.
+    fn density(&self) -> f64;
+    /// Small-strain P-wave modulus `λ + 2μ` in Pa (for the CFL limit and the penalty default).
+    fn p_wave_modulus(&self) -> f64;
+}

@@ -1,0 +1,19 @@
+//! Output: atomic file writes, ParaView snapshots, tables and plots.
+
+use std::io::Write;
+use std::path::Path;
+
+/// Write `bytes` to `path` atomically: write a temporary sibling, flush it to disk, then rename.
+/// A reader (or a crash) never sees a half-written file.
+pub fn atomic_write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
