@@ -11,6 +11,7 @@
 //!   rigid-plane contact (section 2.1).
 //! - [`shpb`]: the SHPB case file and model: specimen between two rigid planes, forces f_i, f_t, f_a (Eq. 14).
 //! - [`output`]: ParaView (.vtu/.pvd) snapshots, tables and atomic file writes.
+//! - [`study`]: parameter studies: study files, expansion into cases, parallel resumable runs.
 #![warn(missing_docs)]
 
 pub mod material;
@@ -18,3 +19,4 @@ pub mod mesh;
 pub mod mpm;
 pub mod output;
 pub mod shpb;
+pub mod study;

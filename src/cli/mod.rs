@@ -1,5 +1,7 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod sweep;
+
 use clap::{Parser, Subcommand};
 
 /// Simulate, sweep and calibrate Split-Hopkinson-Pressure-Bar experiments with an explicit
@@ -14,9 +16,14 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-enum Command {}
+enum Command {
+    /// Run a parameter study (a TOML or YAML study file); see `sweep --help`.
+    Sweep(sweep::SweepArgs),
+}
 
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
-    match cli.command {}
+    match cli.command {
+        Command::Sweep(args) => sweep::sweep(&args, &sweep::SolverRunner),
+    }
 }

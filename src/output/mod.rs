@@ -1,5 +1,7 @@
 //! Output: atomic file writes, ParaView snapshots, tables and plots.
 
+pub mod tables;
+
 use std::io::Write;
 use std::path::Path;
 

@@ -1,0 +1,128 @@
+//! `shpb-study sweep`: expand a study file, run its cases in parallel, write tables and plots.
+
+use clap::Args;
+use shpb_study::study::{expand, run_study, CaseRunner, RunOptions, StudyCase, StudySpec};
+use std::path::{Path, PathBuf};
+
+/// Run a parameter study: every combination of the swept values, in parallel, resumable.
+///
+/// A study file (TOML, or YAML with the same keys, chosen by extension) names a base case and
+/// sweep axes over dotted case paths:
+///
+///     name = "friction"                 # results go to results/friction/
+///     base = "paper.toml"               # a case file, relative to this file;
+///                                       # or an inline [base] table in the case schema
+///     [sweep]
+///     mode = "product"                  # every combination (default), or "zip"
+///     "contact.friction" = [0.05, 0.1, 0.2]
+///     "specimen.mesh" = ["B0", "B1"]
+///     "loading.end_time" = { linspace = [20e-6, 40e-6, 3] }   # first, last, count
+///     "output.snapshots" = { start = 0, stop = 4, step = 2 }  # 0, 2, 4
+///     [[cases]]                         # optional extra cases: overrides of the base
+///     "contact.friction" = 0.5
+///
+/// Every path and value is checked against the case schema before anything runs; an unknown
+/// path, wrong type, empty axis or zip axes of unequal length is an error with file and line
+/// (exit code 2). Units are SI: m, s, kg, Pa, N (friction dimensionless).
+///
+/// Outputs in results/<name>/ (or -o DIR):
+///   cases/<case_id>/      each case's run outputs (history.csv, summary.json, ...) and case.toml
+///   summary.csv/.parquet  one row per case: case_id, each swept path, status, error,
+///                         n_particles, n_steps, dt_s, wall_s, peak_/final_ f_i_N f_t_N f_a_N,
+///                         final_height_m, max_radius_m
+///   histories.parquet     long format: case_id, time_s, f_i_N, f_t_N, f_a_N, ...
+///
+/// case_id is a hash of the fully resolved case. Re-running skips finished cases (those with a
+/// summary.json; --force redoes them), so an interrupted study resumes where it stopped. A
+/// failed case is recorded with its reason and the others go on (exit code 1 if any failed).
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct SweepArgs {
+    /// The study file (.toml, .yaml or .yml).
+    study: PathBuf,
+    /// Cases run at once (default: one per core); the cores are shared between the cases.
+    #[arg(short = 'j', long = "jobs")]
+    jobs: Option<usize>,
+    /// Output folder (default: results/<study name>).
+    #[arg(short = 'o', long = "output")]
+    output: Option<PathBuf>,
+    /// Print the expanded cases with their ids and run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// Redo cases that have already finished.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Run the subcommand with `runner` doing each case; returns the exit code.
+pub fn sweep(args: &SweepArgs, runner: &dyn CaseRunner) -> i32 {
+    let (spec, cases) = match load(&args.study) {
+        Ok(loaded) => loaded,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return 2;
+        }
+    };
+    if args.dry_run {
+        print_cases(&spec, &cases);
+        return 0;
+    }
+    let out_dir = args.output.clone().unwrap_or_else(|| Path::new("results").join(&spec.name));
+    let opts = RunOptions { jobs: args.jobs, force: args.force, progress: true };
+    match run_study(&cases, &out_dir, runner, &opts) {
+        Ok(report) => {
+            println!(
+                "{}: {} cases ({} run, {} already done), {} failed; {} at once x {} threads; results in {}",
+                spec.name,
+                report.total,
+                report.ran,
+                report.skipped,
+                report.failed,
+                report.jobs,
+                report.threads_per_case,
+                out_dir.display()
+            );
+            i32::from(report.failed > 0)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+fn load(path: &Path) -> Result<(StudySpec, Vec<StudyCase>), String> {
+    let spec = StudySpec::from_path(path).map_err(|e| e.to_string())?;
+    let cases = expand(&spec).map_err(|e| e.to_string())?;
+    Ok((spec, cases))
+}
+
+fn print_cases(spec: &StudySpec, cases: &[StudyCase]) {
+    println!(
+        "study {}: {} cases ({:?} of {} axes)",
+        spec.name,
+        cases.len(),
+        spec.mode,
+        spec.axes.len()
+    );
+    for c in cases {
+        println!("{}  {}", c.id, c.label());
+    }
+}
+
+/// The runner of the embedded MPM solver.
+pub struct SolverRunner;
+
+impl CaseRunner for SolverRunner {
+    fn run(
+        &self,
+        case: &shpb_study::shpb::Case,
+        _dir: &Path,
+        _progress: &(dyn Fn(f64) + Sync),
+    ) -> shpb_study::shpb::RunSummary {
+        // Placeholder until the solver's `run_case_in_dir` lands on main: every case fails
+        // with this reason, so the sweep machinery (expansion, folders, tables) still works.
+        let _ = case;
+        unimplemented!("the MPM solver is not in this build yet")
+    }
+}

@@ -1,0 +1,254 @@
+//! Running a study: cases in parallel, each in its own folder, resumable, failures isolated.
+
+use super::expand::StudyCase;
+use super::StudyError;
+use crate::output::atomic_write;
+use crate::output::tables::{write_study_tables, CaseRecord};
+use crate::shpb::{Case, RunSummary};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Runs one case. The study engine never knows how a case is simulated; it only calls this.
+pub trait CaseRunner: Sync {
+    /// Run `case` with its outputs in the existing folder `dir`: write dir/history.csv (header
+    /// [`crate::shpb::HISTORY_COLUMNS`]) and, last and atomically, dir/summary.json. Call
+    /// `progress` with the simulated time in s now and then. Return the summary, with status
+    /// `"ok"`, or `"failed"` and the reason in `error`. Runs inside a rayon pool sized for it.
+    fn run(&self, case: &Case, dir: &Path, progress: &(dyn Fn(f64) + Sync)) -> RunSummary;
+}
+
+/// How to run a study.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Cases at once; `None` = one per core. The cores are shared out: each case runs in its
+    /// own rayon pool of max(1, cores / jobs) threads.
+    pub jobs: Option<usize>,
+    /// Redo cases that already have a summary.json.
+    pub force: bool,
+    /// Draw progress bars on stderr (hidden when stderr is not a terminal).
+    pub progress: bool,
+}
+
+/// What a study run did.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StudyReport {
+    /// Cases in the study.
+    pub total: usize,
+    /// Cases run now.
+    pub ran: usize,
+    /// Cases skipped because they had finished before.
+    pub skipped: usize,
+    /// Cases whose summary says failed (run now or before).
+    pub failed: usize,
+    /// Concurrent cases used.
+    pub jobs: usize,
+    /// Threads inside each case.
+    pub threads_per_case: usize,
+}
+
+/// The folder of a case under the study's output folder.
+pub fn case_dir(out_dir: &Path, case: &StudyCase) -> PathBuf {
+    out_dir.join("cases").join(&case.id)
+}
+
+/// A case is finished iff its summary.json exists (the runner writes it last, atomically).
+fn is_finished(dir: &Path) -> bool {
+    dir.join("summary.json").is_file()
+}
+
+/// Run every unfinished case of `cases` into `out_dir/cases/<id>/`, then rebuild the tables.
+pub fn run_study(
+    cases: &[StudyCase],
+    out_dir: &Path,
+    runner: &dyn CaseRunner,
+    opts: &RunOptions,
+) -> Result<StudyReport, StudyError> {
+    let out_err = |path: &Path, e: &dyn std::fmt::Display| StudyError::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(out_dir.join("cases")).map_err(|e| out_err(out_dir, &e))?;
+    let pending: Vec<&StudyCase> =
+        cases.iter().filter(|c| opts.force || !is_finished(&case_dir(out_dir, c))).collect();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = opts.jobs.unwrap_or(cores).clamp(1, pending.len().max(1));
+    let threads_per_case = (cores / jobs).max(1);
+    let bars = Bars::new(pending.len(), opts.progress);
+    let next = AtomicUsize::new(0);
+    // `jobs` plain worker threads, each with its own rayon pool for the case it runs. (Running
+    // the cases as jobs of an outer rayon pool would not bound them: a rayon worker waiting
+    // in another pool's `install` steals further cases from its own pool.)
+    let results: Vec<Result<(), StudyError>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|_| {
+                scope.spawn(|| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads_per_case)
+                        .build()
+                        .map_err(|e| out_err(out_dir, &e))?;
+                    while let Some(c) = pending.get(next.fetch_add(1, Ordering::SeqCst)) {
+                        run_case(c, &case_dir(out_dir, c), runner, &pool, &bars)?;
+                    }
+                    Ok(())
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|p| Err(worker_panic(out_dir, &p))))
+            .collect()
+    });
+    bars.finish();
+    results.into_iter().collect::<Result<(), _>>()?;
+    let records: Vec<CaseRecord> = cases
+        .iter()
+        .map(|c| CaseRecord {
+            case_id: c.id.clone(),
+            params: c.params.clone(),
+            dir: case_dir(out_dir, c),
+        })
+        .collect();
+    write_study_tables(out_dir, &records).map_err(|e| out_err(out_dir, &e))?;
+    let failed = records.iter().filter(|r| !summary_ok(&r.dir)).count();
+    Ok(StudyReport {
+        total: cases.len(),
+        ran: pending.len(),
+        skipped: cases.len() - pending.len(),
+        failed,
+        jobs,
+        threads_per_case,
+    })
+}
+
+/// True if the case folder's summary.json says `"ok"`.
+fn summary_ok(dir: &Path) -> bool {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    serde_json::from_str::<serde_json::Value>(&text)
+        .is_ok_and(|v| v["status"].as_str() == Some("ok"))
+}
+
+/// Run one case in a fresh folder and its own pool; a panic in the runner is recorded as a
+/// failed case. Errors are only those of the file system around the run.
+fn run_case(
+    c: &StudyCase,
+    dir: &Path,
+    runner: &dyn CaseRunner,
+    pool: &rayon::ThreadPool,
+    bars: &Bars,
+) -> Result<(), StudyError> {
+    let io =
+        |e: std::io::Error| StudyError::Output { path: dir.to_path_buf(), message: e.to_string() };
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(io)?;
+    }
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let case_toml = toml::to_string(&c.case).unwrap_or_default();
+    atomic_write(&dir.join("case.toml"), case_toml.as_bytes()).map_err(io)?;
+    let bar = bars.start(c);
+    let progress = |t: f64| bar.set_position(progress_permille(t, c.case.loading.end_time));
+    let started = Instant::now();
+    let summary = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        pool.install(|| runner.run(&c.case, dir, &progress))
+    }))
+    .unwrap_or_else(|panic| {
+        failed_summary(&c.case, &format!("the runner panicked: {}", panic_text(&panic)), started)
+    });
+    if !is_finished(dir) {
+        let json = serde_json::to_vec_pretty(&summary).unwrap_or_default();
+        atomic_write(&dir.join("summary.json"), &json).map_err(io)?;
+    }
+    bars.done(bar);
+    Ok(())
+}
+
+fn progress_permille(t: f64, end: f64) -> u64 {
+    (1000.0 * t / end).clamp(0.0, 1000.0) as u64
+}
+
+/// A worker thread died outside a case (a bug in the engine, not in a runner).
+fn worker_panic(out_dir: &Path, panic: &Box<dyn std::any::Any + Send>) -> StudyError {
+    let message = format!("a study worker died: {}", panic_text(panic));
+    StudyError::Output { path: out_dir.to_path_buf(), message }
+}
+
+fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// The summary of a case that produced none itself.
+fn failed_summary(case: &Case, error: &str, started: Instant) -> RunSummary {
+    RunSummary {
+        case: case.clone(),
+        status: "failed".into(),
+        error: Some(error.to_string()),
+        n_particles: 0,
+        n_cpdi_vertices: 0,
+        n_steps: 0,
+        dt_s: 0.0,
+        dt_stable_s: 0.0,
+        penalty_N_per_m: 0.0,
+        wall_s: started.elapsed().as_secs_f64(),
+        time_reached_s: 0.0,
+        peak_f_i_N: 0.0,
+        peak_f_t_N: 0.0,
+        peak_f_a_N: 0.0,
+        final_f_i_N: 0.0,
+        final_f_t_N: 0.0,
+        final_f_a_N: 0.0,
+        final_height_m: 0.0,
+        max_radius_m: 0.0,
+    }
+}
+
+/// The study bar (cases done of total, ETA) and one line per running case (simulated time).
+struct Bars {
+    multi: MultiProgress,
+    study: ProgressBar,
+}
+
+impl Bars {
+    fn new(total: usize, visible: bool) -> Bars {
+        let target =
+            if visible { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() };
+        let multi = MultiProgress::with_draw_target(target);
+        let study = multi.add(ProgressBar::new(total as u64));
+        let style = ProgressStyle::with_template(
+            "study {bar:30.cyan/blue} {pos}/{len} cases  elapsed {elapsed}  ETA {eta}",
+        );
+        if let Ok(style) = style {
+            study.set_style(style);
+        }
+        Bars { multi, study }
+    }
+
+    /// A line for a case starting now: simulated time as a fraction of end_time.
+    fn start(&self, c: &StudyCase) -> ProgressBar {
+        let bar = self.multi.add(ProgressBar::new(1000));
+        let end_us = c.case.loading.end_time * 1e6;
+        let template = format!("  {{prefix}} {{bar:20}} t = {{sim}} of {end_us:.1} µs");
+        if let Ok(style) = ProgressStyle::with_template(&template) {
+            let sim = move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.1}", s.pos() as f64 / 1000.0 * end_us);
+            };
+            bar.set_style(style.with_key("sim", sim));
+        }
+        bar.set_prefix(format!("{} {}", &c.id, c.label()));
+        bar
+    }
+
+    fn done(&self, bar: ProgressBar) {
+        bar.finish_and_clear();
+        self.multi.remove(&bar);
+        self.study.inc(1);
+    }
+
+    fn finish(&self) {
+        self.study.finish();
+    }
+}

@@ -1,0 +1,52 @@
+//! Parameter studies: a study file (TOML or YAML) expands into cases that run in parallel,
+//! each in its own folder, and the results are gathered into tables and plots.
+//!
+//! Flow: [`StudySpec::from_path`] (parse and check, before anything runs) → [`expand`] (cases
+//! with stable ids) → [`run_study`] (parallel, resumable; a [`CaseRunner`] does one case) →
+//! [`crate::output::tables`] (summary.csv/.parquet, histories.parquet, rebuilt from the folders).
+
+mod engine;
+mod expand;
+mod overrides;
+mod spec;
+mod sugar;
+
+pub use engine::{run_study, CaseRunner, RunOptions, StudyReport};
+pub use expand::{case_id, expand, plain, StudyCase};
+pub use spec::{Axis, Overrides, StudySpec, SweepMode};
+
+use std::path::PathBuf;
+
+/// A bad study file, or a study whose results cannot be written.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The study file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The study file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Syntax, unknown key or path, wrong type, empty axis, … (the message holds the line).
+    #[error(transparent)]
+    Parse(#[from] crate::shpb::case::CaseError),
+    /// One expanded case is not valid (e.g. two overrides that conflict).
+    #[error("{path}: case {index} of the expansion: {message}")]
+    Case {
+        /// The study file.
+        path: PathBuf,
+        /// 1-based position in the expansion.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Writing a result file failed.
+    #[error("{path}: {message}")]
+    Output {
+        /// The file or folder.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}

@@ -1,0 +1,17 @@
+# The YAML twin of quick.toml: the same study, so the same case ids.
+name: quick
+base:
+  name: quick
+  specimen:
+    mesh: B0
+  grid:
+    preset: G2
+  loading:
+    end_time: 20.0e-6   # s
+  time:
+    dt: auto
+  output:
+    history_interval: 1.0e-7   # s
+    snapshots: 0
+sweep:
+  contact.friction: [0.0, 0.1, 0.3]
