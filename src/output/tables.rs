@@ -142,9 +142,26 @@ fn param_columns(cases: &[CaseRecord]) -> Vec<Column> {
         .collect()
 }
 
+/// A case's force history as read from its history.csv.
+#[derive(Clone, Debug, PartialEq)]
+pub struct History {
+    /// Column names (units in the names).
+    pub header: Vec<String>,
+    /// Rows, each as long as the header.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl History {
+    /// The column called `name`, if there is one.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.header.iter().position(|h| h == name)?;
+        Some(self.rows.iter().map(|r| r[j]).collect())
+    }
+}
+
 /// A case's history.csv: its header and the rows that parse completely (a run killed while
 /// writing may leave a partial last line, which is skipped).
-pub fn read_history(path: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
+pub fn read_history(path: &Path) -> Option<History> {
     let text = std::fs::read_to_string(path).ok()?;
     let mut lines = text.lines();
     let header: Vec<String> = lines.next()?.split(',').map(|h| h.trim().to_string()).collect();
@@ -155,37 +172,34 @@ pub fn read_history(path: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
             row.filter(|r| r.len() == header.len())
         })
         .collect();
-    Some((header, rows))
+    Some(History { header, rows })
 }
 
 /// The long-format history table: case_id, then the history columns (the documented
 /// [`HISTORY_COLUMNS`] first, then any others a runner wrote; null where a case lacks one).
 pub fn histories_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
-    let histories: Vec<(&str, Vec<String>, Vec<Vec<f64>>)> = cases
+    let histories: Vec<(&str, History)> = cases
         .iter()
-        .filter_map(|c| {
-            let (header, rows) = read_history(&c.dir.join("history.csv"))?;
-            Some((c.case_id.as_str(), header, rows))
-        })
+        .filter_map(|c| Some((c.case_id.as_str(), read_history(&c.dir.join("history.csv"))?)))
         .collect();
     let mut names: Vec<String> = HISTORY_COLUMNS.iter().map(|s| s.to_string()).collect();
-    for (_, header, _) in &histories {
-        for h in header {
+    for (_, h) in &histories {
+        for h in &h.header {
             if !names.contains(h) {
                 names.push(h.clone());
             }
         }
     }
     let ids: Vec<&str> =
-        histories.iter().flat_map(|(id, _, rows)| std::iter::repeat_n(*id, rows.len())).collect();
+        histories.iter().flat_map(|(id, h)| std::iter::repeat_n(*id, h.rows.len())).collect();
     let height = ids.len();
     let mut columns = vec![Column::new("case_id".into(), ids)];
     for name in &names {
         let values: Vec<Option<f64>> = histories
             .iter()
-            .flat_map(|(_, header, rows)| {
-                let col = header.iter().position(|h| h == name);
-                rows.iter().map(move |r| col.map(|j| r[j]))
+            .flat_map(|(_, h)| {
+                let col = h.header.iter().position(|x| x == name);
+                h.rows.iter().map(move |r| col.map(|j| r[j]))
             })
             .collect();
         columns.push(Column::new(name.as_str().into(), values));
