@@ -1,0 +1,161 @@
+//! The regular background grid (CBG): trilinear cells of spacing (dx, dy, dz), no boundary
+//! conditions, unrestricted in space.
+//!
+//! Nodes sit on the lattice `x = (i dx, j dy, k dz)` anchored at the world origin. Each step the
+//! active block of nodes is refitted to the box covering every CPDI corner, so the grid follows
+//! the specimen wherever it goes; refitting never changes a result (nodes without mass do not
+//! contribute). A corner leaving the allowed region (a runaway particle) is an error.
+
+use nalgebra::Vector3;
+
+/// Nodal data: mass and momentum/force during assembly, velocity/acceleration after the solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct Node {
+    /// Lumped mass, kg.
+    pub mass: f64,
+    /// Momentum (kg m/s) while assembling; velocity `v^{t+1/2}` (m/s) after [`Grid::solve`].
+    pub momentum: Vector3<f64>,
+    /// Force (N) while assembling; acceleration `a^t` (m/s²) after [`Grid::solve`].
+    pub force: Vector3<f64>,
+}
+
+impl Node {
+    fn add(&mut self, other: &Node) {
+        self.mass += other.mass;
+        self.momentum += other.momentum;
+        self.force += other.force;
+    }
+}
+
+/// The trilinear stencil of one point: 8 node indices and their weights `N̄_I(x)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stencil {
+    /// Linear node indices.
+    pub nodes: [usize; 8],
+    /// Shape function values (they sum to 1).
+    pub weights: [f64; 8],
+}
+
+/// The active block of a regular lattice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    /// Spacing `[dx, dy, dz]`, m.
+    pub spacing: Vector3<f64>,
+    inv_spacing: Vector3<f64>,
+    /// Lattice index of the block's first node.
+    lo: [i64; 3],
+    /// Nodes per axis in the block.
+    dims: [usize; 3],
+    /// Region no corner may leave: `[min, max]`, m.
+    limits: [Vector3<f64>; 2],
+    /// Assembled nodal data.
+    pub nodes: Vec<Node>,
+}
+
+/// A corner left the region the grid may cover.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("a particle domain left the grid region (corner at [{x:e}, {y:e}, {z:e}] m)")]
+pub struct OutsideGrid {
+    /// x of the offending corner, m.
+    pub x: f64,
+    /// y of the offending corner, m.
+    pub y: f64,
+    /// z of the offending corner, m.
+    pub z: f64,
+}
+
+impl Grid {
+    /// A grid of `spacing` (m) that may cover the box `limits = [min, max]` (m).
+    pub fn new(spacing: Vector3<f64>, limits: [Vector3<f64>; 2]) -> Grid {
+        Grid {
+            spacing,
+            inv_spacing: spacing.map(|h| 1.0 / h),
+            lo: [0; 3],
+            dims: [0; 3],
+            limits,
+            nodes: Vec::new(),
+        }
+    }
+
+    /// Nodes per axis of the active block.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Position of node `index`, m.
+    pub fn node_position(&self, index: usize) -> Vector3<f64> {
+        let [_, ny, nz] = self.dims;
+        let ijk = [index / (ny * nz), (index / nz) % ny, index % nz];
+        Vector3::from_fn(|d, _| (self.lo[d] + ijk[d] as i64) as f64 * self.spacing[d])
+    }
+
+    /// Refit the active block to cover the box `[min, max]` and zero all nodes.
+    pub fn fit(&mut self, min: Vector3<f64>, max: Vector3<f64>) -> Result<(), OutsideGrid> {
+        for p in [min, max] {
+            let inside = (0..3).all(|d| p[d] >= self.limits[0][d] && p[d] <= self.limits[1][d]);
+            if !inside {
+                return Err(OutsideGrid { x: p.x, y: p.y, z: p.z });
+            }
+        }
+        for d in 0..3 {
+            let lo = (min[d] * self.inv_spacing[d]).floor() as i64;
+            let hi = (max[d] * self.inv_spacing[d]).floor() as i64 + 1;
+            self.lo[d] = lo;
+            self.dims[d] = (hi - lo + 1) as usize;
+        }
+        let n = self.dims.iter().product();
+        self.nodes.clear();
+        self.nodes.resize(n, Node::default());
+        Ok(())
+    }
+
+    /// A zeroed node array the size of the active block (for a per-thread assembly buffer).
+    pub fn reset_buffer(&self, buffer: &mut Vec<Node>) {
+        buffer.clear();
+        buffer.resize(self.nodes.len(), Node::default());
+    }
+
+    /// The trilinear stencil of point `x`, which must lie inside the fitted block.
+    #[inline]
+    pub fn stencil(&self, x: &Vector3<f64>) -> Stencil {
+        let mut base = [0usize; 3];
+        let mut frac = [0.0; 3];
+        for d in 0..3 {
+            let s = x[d] * self.inv_spacing[d];
+            let c = s.floor();
+            base[d] = (c as i64 - self.lo[d]) as usize;
+            frac[d] = s - c;
+        }
+        let [_, ny, nz] = self.dims;
+        let mut st = Stencil { nodes: [0; 8], weights: [0.0; 8] };
+        for n in 0..8 {
+            let (di, dj, dk) = (n >> 2, (n >> 1) & 1, n & 1);
+            st.nodes[n] = ((base[0] + di) * ny + base[1] + dj) * nz + base[2] + dk;
+            let w = |d: usize, o: usize| if o == 1 { frac[d] } else { 1.0 - frac[d] };
+            st.weights[n] = w(0, di) * w(1, dj) * w(2, dk);
+        }
+        st
+    }
+
+    /// Add the per-thread buffers into the nodes, in buffer order (deterministic).
+    pub fn reduce(&mut self, buffers: &[Vec<Node>]) {
+        use rayon::prelude::*;
+        self.nodes.par_iter_mut().enumerate().for_each(|(i, node)| {
+            for b in buffers {
+                node.add(&b[i]);
+            }
+        });
+    }
+
+    /// Solve the lumped system (Table 3): `a = F/M`, `v^{t+1/2} = p/M + a Δt`. Afterwards each
+    /// node's `momentum` holds its velocity and `force` its acceleration.
+    pub fn solve(&mut self, dt: f64) {
+        use rayon::prelude::*;
+        self.nodes.par_iter_mut().filter(|n| n.mass > 0.0).for_each(|n| {
+            let a = n.force / n.mass;
+            n.momentum = n.momentum / n.mass + a * dt;
+            n.force = a;
+        });
+    }
+}

@@ -1,0 +1,101 @@
+//! Material points, stored as a struct of arrays.
+
+use super::cpdi::{CpdiDomain, DomainError};
+use crate::material::PointState;
+use crate::mesh::HexMesh;
+use nalgebra::{Matrix3, Vector3};
+
+/// All material points: one per CPDI1 brick domain.
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Positions `x_p`, m.
+    pub x: Vec<Vector3<f64>>,
+    /// Velocities `v_p`, m/s.
+    pub v: Vec<Vector3<f64>>,
+    /// Deformation gradients `F_p`.
+    pub f: Vec<Matrix3<f64>>,
+    /// Incremental deformation gradients `ΔF_p` of the last step (Eq. 6).
+    pub delta_f: Vec<Matrix3<f64>>,
+    /// Masses, kg.
+    pub mass: Vec<f64>,
+    /// Reference domains (volume, corner offsets, quadrature weights).
+    pub domain: Vec<CpdiDomain>,
+    /// Cauchy stresses `σ_p`, Pa.
+    pub stress: Vec<Matrix3<f64>>,
+    /// `v0 · P_p = v0 τ F⁻ᵀ` (N·m), so that the internal force of corner a is `−v0 P g_a0`.
+    pub stress_v0_piola: Vec<Matrix3<f64>>,
+    /// Constitutive history.
+    pub state: Vec<PointState>,
+    /// External (contact and body) force on each point this step, N.
+    pub external_force: Vec<Vector3<f64>>,
+}
+
+impl Particles {
+    /// One point per brick of `mesh`, at rest, unstressed, with mass `density · v0`.
+    pub fn from_mesh(mesh: &HexMesh, density: f64) -> Result<Particles, (usize, DomainError)> {
+        let domain = mesh
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| CpdiDomain::from_brick(&c.map(|n| mesh.nodes[n])).map_err(|e| (i, e)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = domain.len();
+        Ok(Particles {
+            x: domain.iter().map(|d| d.centroid).collect(),
+            v: vec![Vector3::zeros(); n],
+            f: vec![Matrix3::identity(); n],
+            delta_f: vec![Matrix3::identity(); n],
+            mass: domain.iter().map(|d| density * d.volume).collect(),
+            stress: vec![Matrix3::zeros(); n],
+            stress_v0_piola: vec![Matrix3::zeros(); n],
+            state: vec![PointState::default(); n],
+            external_force: vec![Vector3::zeros(); n],
+            domain,
+        })
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True if there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Current corner positions of point `p`'s domain: `x_a = x_p + F (X_a − X_p)`, m.
+    #[inline]
+    pub fn corners(&self, p: usize) -> [Vector3<f64>; 8] {
+        let (x, f) = (self.x[p], self.f[p]);
+        self.domain[p].offsets.map(|d| x + f * d)
+    }
+
+    /// Current volume `J v0` of point `p`, m³.
+    pub fn volume(&self, p: usize) -> f64 {
+        self.f[p].determinant() * self.domain[p].volume
+    }
+
+    /// Total linear momentum, kg m/s.
+    pub fn momentum(&self) -> Vector3<f64> {
+        self.v.iter().zip(&self.mass).map(|(v, m)| v * *m).sum()
+    }
+
+    /// Total kinetic energy, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.v.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * v.norm_squared()).sum()
+    }
+
+    /// Axis-aligned box around every domain corner, `[min, max]`, m.
+    pub fn corner_bounds(&self) -> [Vector3<f64>; 2] {
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for p in 0..self.len() {
+            for c in self.corners(p) {
+                lo = lo.inf(&c);
+                hi = hi.sup(&c);
+            }
+        }
+        [lo, hi]
+    }
+}
