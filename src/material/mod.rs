@@ -4,12 +4,29 @@
 //! `b_e = F_e F_e^T` and the accumulated plastic arc length `alpha`. The solver hands a law the
 //! incremental deformation gradient `ΔF = F_{n+1} F_n^{-1}` (Eq. 6); the law updates the history
 //! and returns the Kirchhoff stress `τ` (Eq. 11). The Cauchy stress is `σ = τ / J`.
+//!
+//! - [`J2Plasticity`]: finite J2 plasticity (Eq. 9–13), built from [`MaterialParams::build`].
+//! - [`PrincipalLaw`]: the same law in principal log-strain space, generic over the scalar
+//!   (dual numbers give exact parameter gradients); [`uniaxial_curve`] drives it in uniaxial stress.
+//! - [`NeoHooke`]: plain Neo-Hooke elasticity (Eq. 12).
 
+mod bench;
+mod hardening;
+mod j2;
 mod neo_hooke;
 mod params;
+mod point;
+mod principal;
 
+pub use bench::stress_update_cost_ns;
+pub use hardening::Hardening;
+pub use j2::J2Plasticity;
 pub use neo_hooke::NeoHooke;
-pub use params::MaterialParams;
+pub use params::{MaterialParams, ParamError};
+pub use point::{uniaxial_curve, UniaxialPoint, CSV_HEADER};
+pub use principal::{
+    von_mises, ElasticLaw, Elasticity, PrincipalLaw, PrincipalState, PrincipalStress,
+};
 
 use nalgebra::Matrix3;
 
@@ -45,6 +62,12 @@ pub enum MaterialError {
         iterations: usize,
         /// Residual norm reached.
         residual: f64,
+    },
+    /// A driver strain that is not finite or not below 1 (which would invert the point).
+    #[error("axial engineering strain {strain} must be finite and below 1 (compression positive)")]
+    InvalidStrain {
+        /// The offending strain.
+        strain: f64,
     },
 }
 

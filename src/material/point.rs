@@ -1,0 +1,158 @@
+//! Homogeneous material-point driver: the uniaxial-stress compression response.
+//!
+//! The point is stretched by `λ_a = 1 − strain_eng` along axis 1 (compression positive) and by an
+//! unknown lateral stretch `λ_l` along axes 2 and 3, with principal axes fixed. For each axial
+//! strain the driver solves `τ_2(λ_l) = 0` (lateral stresses vanish) by Newton on `ln λ_l` with
+//! the consistent tangent, each iterate running the generic principal-space update
+//! [`PrincipalLaw::update`] — the routine [`super::J2Plasticity`] runs in the MPM solver —
+//! starting from the state of the previous strain.
+
+use super::{von_mises, MaterialError, PrincipalLaw};
+use num_dual::DualNum;
+
+/// Newton on the lateral stretch stops when `|τ_lateral| / 3μ` is below this.
+const LATERAL_TOLERANCE: f64 = 1e-12;
+/// ... or when the Newton update of `ln λ_l` is below this (round-off floor).
+const LATERAL_STAGNATION: f64 = 1e-15;
+/// Bound on the lateral Newton iterations per strain.
+const LATERAL_MAX_ITERATIONS: usize = 50;
+
+/// Column names of [`UniaxialPoint::csv_row`], in order.
+pub const CSV_HEADER: &str = "strain_eng,stress_eng_Pa,strain_true,stress_true_Pa,plastic_strain";
+
+/// One point of the uniaxial-stress compression curve (compression positive).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniaxialPoint<T> {
+    /// Axial engineering strain `1 − λ_a`, dimensionless.
+    pub strain_eng: f64,
+    /// Axial engineering (nominal) stress `−τ_1 / λ_a` = force / initial area, Pa.
+    pub stress_eng_pa: T,
+    /// Axial true (logarithmic) strain `−ln λ_a`, dimensionless.
+    pub strain_true: f64,
+    /// Axial true (Cauchy) stress `−τ_1 / J`, Pa.
+    pub stress_true_pa: T,
+    /// Accumulated plastic arc length `α` (Eq. 10), dimensionless.
+    pub plastic_strain: T,
+    /// Lateral stretch `λ_l` that makes the lateral stresses vanish, dimensionless.
+    pub lateral_stretch: T,
+    /// Von Mises value of the Kirchhoff stress `√(3/2)|dev τ|` (Eq. 9), Pa.
+    pub von_mises_pa: T,
+}
+
+impl UniaxialPoint<f64> {
+    /// The point as one CSV line with the columns of [`CSV_HEADER`] (no newline).
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{}",
+            self.strain_eng,
+            self.stress_eng_pa,
+            self.strain_true,
+            self.stress_true_pa,
+            self.plastic_strain
+        )
+    }
+}
+
+/// History of the driven point between strains.
+struct DriverState<T> {
+    ln_axial: f64,
+    ln_lateral: T,
+    eps: [T; 3],
+    alpha: T,
+    /// Last ratio `−Δln λ_l / Δln λ_a`, the initial guess for the next strain.
+    poisson_guess: f64,
+}
+
+/// The uniaxial-stress compression curve of `law` at the axial engineering strains
+/// `strains_eng` (compression positive, each finite and `< 1`; any order, each point continues
+/// from the previous one, starting from the virgin state at zero strain).
+///
+/// Generic over the scalar `T`: with `f64` it is the plain curve; with `num_dual` dual numbers
+/// in `law` (e.g. `Dual64::from_re(y0).derivative()` as `hardening.y0`, the rest from
+/// [`PrincipalLaw::lift`]) every `T` output carries its exact derivative with respect to the
+/// marked parameters, through the same return map the solver runs. The coaxial path is exact
+/// for the exponential map, so the result does not depend on the spacing of `strains_eng`.
+///
+/// Errors: [`MaterialError::InvalidStrain`] for a strain that is not finite or not below 1,
+/// [`MaterialError::NoConvergence`] if the local return or the lateral Newton fails.
+pub fn uniaxial_curve<T: DualNum<f64> + Copy>(
+    law: &PrincipalLaw<T>,
+    strains_eng: &[f64],
+) -> Result<Vec<UniaxialPoint<T>>, MaterialError> {
+    let (lambda, mu) = (law.elasticity.lambda.re(), law.elasticity.mu.re());
+    let zero = T::from(0.0);
+    let mut state = DriverState {
+        ln_axial: 0.0,
+        ln_lateral: zero,
+        eps: [zero; 3],
+        alpha: zero,
+        poisson_guess: lambda / (2.0 * (lambda + mu)),
+    };
+    strains_eng.iter().map(|&strain| step(law, &mut state, strain)).collect()
+}
+
+/// Advance `state` to the axial engineering strain `strain` and report the point.
+fn step<T: DualNum<f64> + Copy>(
+    law: &PrincipalLaw<T>,
+    state: &mut DriverState<T>,
+    strain: f64,
+) -> Result<UniaxialPoint<T>, MaterialError> {
+    if !(strain.is_finite() && strain < 1.0) {
+        return Err(MaterialError::InvalidStrain { strain });
+    }
+    let ln_axial = (1.0 - strain).ln();
+    let d_axial = ln_axial - state.ln_axial;
+    let scale = (law.elasticity.mu * 3.0).recip();
+    let mut x = T::from(state.ln_lateral.re() - state.poisson_guess * d_axial);
+    let mut polish = T::NDERIV > 0;
+    let mut last_residual = f64::INFINITY;
+    for _ in 0..LATERAL_MAX_ITERATIONS {
+        let d_lateral = x - state.ln_lateral;
+        let trial = [state.eps[0] + d_axial, state.eps[1] + d_lateral, state.eps[2] + d_lateral];
+        let out = law.update(&trial, state.alpha)?;
+        let residual = out.tau[1] * scale;
+        let tangent = law.tangent(&out, state.alpha)?;
+        let slope = (tangent[1][1] + tangent[1][2]) * scale;
+        let delta = residual / slope;
+        let converged =
+            residual.re().abs() < LATERAL_TOLERANCE || delta.re().abs() < LATERAL_STAGNATION;
+        if converged && !polish {
+            if d_axial != 0.0 {
+                state.poisson_guess = -(x.re() - state.ln_lateral.re()) / d_axial;
+            }
+            state.ln_axial = ln_axial;
+            state.ln_lateral = x;
+            state.eps = out.eps;
+            state.alpha = out.alpha;
+            return Ok(point(strain, ln_axial, x, &out.tau, out.alpha));
+        }
+        polish &= !converged;
+        last_residual = residual.re().abs();
+        x -= delta;
+    }
+    Err(MaterialError::NoConvergence {
+        iterations: LATERAL_MAX_ITERATIONS,
+        residual: last_residual,
+    })
+}
+
+/// The reported quantities of a converged state (compression positive).
+fn point<T: DualNum<f64> + Copy>(
+    strain: f64,
+    ln_axial: f64,
+    ln_lateral: T,
+    tau: &[T; 3],
+    alpha: T,
+) -> UniaxialPoint<T> {
+    let axial_stretch = 1.0 - strain;
+    let j = (ln_lateral * 2.0 + ln_axial).exp();
+    UniaxialPoint {
+        strain_eng: strain,
+        stress_eng_pa: -tau[0] / axial_stretch,
+        strain_true: -ln_axial,
+        stress_true_pa: -tau[0] / j,
+        plastic_strain: alpha,
+        lateral_stretch: ln_lateral.exp(),
+        von_mises_pa: von_mises(tau).0,
+    }
+}
