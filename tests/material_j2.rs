@@ -1,0 +1,226 @@
+//! The 3D finite J2 update (Eq. 9–13): objectivity, exactness on coaxial paths, dissipation,
+//! quadratic local convergence, the radial Hencky return, parameter validation.
+
+use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
+use shpb_study::material::{
+    von_mises, ElasticLaw, J2Plasticity, Material, MaterialParams, NeoHooke, PointState,
+};
+
+fn j2(p: &MaterialParams) -> J2Plasticity {
+    J2Plasticity { law: p.principal_law().unwrap(), density: p.density }
+}
+
+/// Von Mises value `√(3/2)|dev τ|` of a 3D tensor (written out here).
+fn q3(t: &Matrix3<f64>) -> f64 {
+    let dev = t - Matrix3::identity() * (t.trace() / 3.0);
+    (1.5 * dev.norm_squared()).sqrt()
+}
+
+/// Matrix logarithm of a symmetric positive-definite tensor.
+fn log_spd(b: &Matrix3<f64>) -> Matrix3<f64> {
+    let e = SymmetricEigen::new(*b);
+    e.eigenvectors
+        * Matrix3::from_diagonal(&e.eigenvalues.map(f64::ln))
+        * e.eigenvectors.transpose()
+}
+
+/// Deterministic pseudo-random increments (a small LCG; no dependency).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+    /// `I + size·A`, A with entries in (−½, ½), biased to compression along axis 0.
+    fn delta_f(&mut self, size: f64) -> Matrix3<f64> {
+        Matrix3::from_fn(|i, j| {
+            let bias = if i == 0 && j == 0 { -0.6 } else { 0.0 };
+            f64::from(u8::from(i == j)) + size * (self.next() + bias)
+        })
+    }
+}
+
+#[test]
+fn superposed_rotation_rotates_stress_and_keeps_alpha() {
+    let law = j2(&MaterialParams::default());
+    let q = Rotation3::from_axis_angle(
+        &nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)),
+        0.83,
+    )
+    .into_inner();
+    let mut rng = Lcg(7);
+    let (mut a, mut b) = (PointState::default(), PointState::default());
+    for step in 0..40 {
+        let df = rng.delta_f(0.01);
+        // B sees the rotated motion: F_B = Q F_A, i.e. ΔF_B = Q ΔF_A (first step) then Q ΔF_A Qᵀ.
+        let df_b = if step == 0 { q * df } else { q * df * q.transpose() };
+        let ta = law.update(&df, &mut a).unwrap();
+        let tb = law.update(&df_b, &mut b).unwrap();
+        let scale = ta.norm();
+        assert!((tb - q * ta * q.transpose()).norm() < 1e-9 * scale, "step {step}");
+        assert!((q3(&ta) - q3(&tb)).abs() < 1e-9 * scale);
+        assert!((a.alpha - b.alpha).abs() <= 1e-10 * a.alpha.max(1e-12), "{} {}", a.alpha, b.alpha);
+    }
+    assert!(a.alpha > 0.01, "the path should be plastic, alpha {}", a.alpha);
+}
+
+#[test]
+fn coaxial_axisymmetric_path_is_step_size_independent() {
+    // F(t) = diag(e^{−t}, e^{0.3t}, e^{0.3t}): the flow direction stays (−1, ½, ½)·√(2/3), so the
+    // exponential map is exact and one step equals many.
+    for elastic_law in [ElasticLaw::NeoHooke, ElasticLaw::Hencky] {
+        let law = j2(&MaterialParams { elastic_law, ..Default::default() });
+        let t_end = 0.15;
+        let run = |n: usize| {
+            let dt = t_end / n as f64;
+            let df = Matrix3::from_diagonal(&Vector3::new(
+                (-dt).exp(),
+                (0.3 * dt).exp(),
+                (0.3 * dt).exp(),
+            ));
+            let mut s = PointState::default();
+            let mut tau = Matrix3::zeros();
+            for _ in 0..n {
+                tau = law.update(&df, &mut s).unwrap();
+            }
+            (tau, s.alpha)
+        };
+        let (t1, a1) = run(1);
+        let (tn, an) = run(3000);
+        println!("{elastic_law:?}: alpha one step {a1}, 3000 steps {an}");
+        assert!((a1 - an).abs() < 1e-10 * an);
+        assert!((t1 - tn).norm() < 1e-10 * tn.norm());
+    }
+}
+
+#[test]
+fn dissipation_is_never_negative_and_equals_delta_alpha_times_q() {
+    let law = j2(&MaterialParams::default());
+    let mut rng = Lcg(11);
+    let mut s = PointState::default();
+    let mut plastic_steps = 0;
+    for _ in 0..300 {
+        let df = rng.delta_f(0.004);
+        let b_trial = df * s.be * df.transpose();
+        let alpha_n = s.alpha;
+        let tau = law.update(&df, &mut s).unwrap();
+        // Plastic log-strain increment ½(ln b_trial − ln b_e) and the work τ on it.
+        let d_plastic = (log_spd(&b_trial) - log_spd(&s.be)) * 0.5;
+        let dissipation = tau.dot(&d_plastic);
+        let expected = (s.alpha - alpha_n) * q3(&tau);
+        // Tolerance 1e-3 Pa: round-off of the two logarithms with τ ~ 1e9 Pa.
+        assert!(dissipation >= -1e-3, "negative dissipation {dissipation} Pa");
+        assert!(
+            (dissipation - expected).abs() <= 1e-6 * expected.abs() + 1e-3,
+            "{dissipation} vs {expected}"
+        );
+        assert!(
+            (s.be.determinant() / b_trial.determinant() - 1.0).abs() < 1e-12,
+            "det F_p changed"
+        );
+        plastic_steps += usize::from(s.alpha > alpha_n);
+    }
+    assert!(plastic_steps > 50, "only {plastic_steps} plastic steps");
+}
+
+#[test]
+fn elastic_steps_are_neo_hooke() {
+    let p = MaterialParams::default();
+    let law = j2(&p);
+    let (lambda, mu) = p.lame();
+    let nh = NeoHooke { lambda, mu, density: p.density };
+    let df = Matrix3::new(0.999, 0.0004, 0.0, -0.0002, 1.0003, 0.0001, 0.0, 0.0002, 1.0002);
+    let (mut a, mut b) = (PointState::default(), PointState::default());
+    let ta = law.update(&df, &mut a).unwrap();
+    let tb = nh.update(&df, &mut b).unwrap();
+    assert_eq!(a.alpha, 0.0);
+    assert!((ta - tb).norm() <= 1e-14 * tb.norm());
+    assert_eq!(law.p_wave_modulus(), nh.p_wave_modulus());
+}
+
+#[test]
+fn local_newton_converges_quadratically_on_a_large_step() {
+    for elastic_law in [ElasticLaw::NeoHooke, ElasticLaw::Hencky] {
+        let law = MaterialParams { elastic_law, ..Default::default() }.principal_law().unwrap();
+        // One 8 % step in a general (non-axisymmetric) direction from a hardened state.
+        let eps_trial = [-0.08, 0.05, 0.01];
+        let mut trace = Vec::new();
+        let out = law.update_traced(&eps_trial, 0.02, Some(&mut trace)).unwrap();
+        println!("{elastic_law:?}: {} iterations, residuals {trace:?}", out.iterations);
+        assert!(out.iterations <= 8, "{} iterations", out.iterations);
+        // Quadratic: once in the asymptotic range, r_{k+1} ≤ C r_k² (digits double).
+        let asymptotic: Vec<_> = trace.windows(2).filter(|w| w[0] < 1e-3 && w[1] > 1e-15).collect();
+        assert!(!asymptotic.is_empty());
+        for w in asymptotic {
+            assert!(w[1] <= 10.0 * w[0] * w[0], "not quadratic: {:e} -> {:e}", w[0], w[1]);
+        }
+        let (q, _) = von_mises(&out.tau);
+        let y = law.hardening.unwrap().yield_stress(out.alpha);
+        assert!((q - y).abs() < 1e-9 * y);
+    }
+}
+
+#[test]
+fn hencky_return_is_radial() {
+    // Hencky: dev τ = 2μ dev ε, so the return is radial, q = q_trial − 3μΔα and
+    // q_trial − 3μΔα = y(α_n + Δα). With linear hardening (y_inf = y0) Δα has a closed form.
+    let p = MaterialParams {
+        elastic_law: ElasticLaw::Hencky,
+        saturation_stress: 625.95e6,
+        ..Default::default()
+    };
+    let law = p.principal_law().unwrap();
+    let (_, mu) = p.lame();
+    let eps_trial = [-0.03, 0.004, 0.012];
+    let alpha_n = 0.05;
+    let trial = law.elasticity.principal_stress(&eps_trial);
+    let (q_trial, m_trial) = von_mises(&trial.tau);
+    let out = law.update(&eps_trial, alpha_n).unwrap();
+    let closed =
+        (q_trial - p.yield_stress - p.linear_hardening * alpha_n) / (3.0 * mu + p.linear_hardening);
+    assert!((out.delta_alpha - closed).abs() < 1e-12 * closed, "{} vs {closed}", out.delta_alpha);
+    let (q, m) = von_mises(&out.tau);
+    assert!((q - (q_trial - 3.0 * mu * closed)).abs() < 1e-9 * q);
+    for i in 0..3 {
+        assert!((m[i] - m_trial[i]).abs() < 1e-12, "flow direction turned");
+        assert!((out.eps[i] - (eps_trial[i] - closed * m_trial[i])).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn validate_names_parameter_value_and_range() {
+    let cases: [(fn(&mut MaterialParams), &str, &str, &str); 6] = [
+        (|p| p.youngs_modulus = -1.0e9, "youngs_modulus", "-1000000000", "> 0 Pa"),
+        (|p| p.poisson_ratio = 0.5, "poisson_ratio", "0.5", "-1 < ν < 0.5"),
+        (|p| p.density = 0.0, "density", "0", "> 0 kg/m³"),
+        (|p| p.yield_stress = f64::NAN, "yield_stress", "NaN", "> 0 Pa"),
+        (|p| p.linear_hardening = -2.0, "linear_hardening", "-2", ">= 0 Pa"),
+        (|p| p.hardening_exponent = f64::INFINITY, "hardening_exponent", "inf", ">= 0"),
+    ];
+    for (spoil, name, value, range) in cases {
+        let mut p = MaterialParams::default();
+        spoil(&mut p);
+        let msg = p.validate().unwrap_err().to_string();
+        println!("{msg}");
+        assert!(msg.contains(name) && msg.contains(value) && msg.contains(range), "{msg}");
+        assert!(p.build().is_err());
+    }
+    assert!(MaterialParams::default().validate().is_ok());
+    let (lambda, mu) = MaterialParams::default().lame();
+    assert!((lambda - 73.6e9).abs() < 1.0 && (mu - 73.6e9).abs() < 1.0); // ν = 1/4: λ = μ = E/2.5
+}
+
+#[test]
+fn case_file_names_and_elastic_law_parse() {
+    let p: MaterialParams =
+        toml::from_str("yield_stress = 7e8\nelastic_law = \"hencky\"\nplasticity = false").unwrap();
+    assert_eq!(p.elastic_law, ElasticLaw::Hencky);
+    assert!(!p.plasticity && p.yield_stress == 7e8 && p.youngs_modulus == 184.0e9);
+    assert!(toml::from_str::<MaterialParams>("elastic_law = \"mooney\"").is_err());
+    assert!(toml::from_str::<MaterialParams>("youngs_modulu = 1.0").is_err());
+    // purely elastic: no arc length, however large the step
+    let law = p.build().unwrap();
+    let mut s = PointState::default();
+    law.update(&Matrix3::from_diagonal(&Vector3::new(0.9, 1.02, 1.02)), &mut s).unwrap();
+    assert_eq!(s.alpha, 0.0);
+}
