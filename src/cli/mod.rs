@@ -1,5 +1,7 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod curve;
+
 use clap::{Parser, Subcommand};
 
 /// Simulate, sweep and calibrate Split-Hopkinson-Pressure-Bar experiments with an explicit
@@ -14,9 +16,14 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-enum Command {}
+enum Command {
+    // The help text is the doc comment of `CurveArgs`.
+    Curve(curve::CurveArgs),
+}
 
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
-    match cli.command {}
+    match cli.command {
+        Command::Curve(args) => curve::run(&args),
+    }
 }

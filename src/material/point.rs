@@ -42,14 +42,15 @@ pub struct UniaxialPoint<T> {
 impl UniaxialPoint<f64> {
     /// The point as one CSV line with the columns of [`CSV_HEADER`] (no newline).
     pub fn csv_row(&self) -> String {
-        format!(
-            "{},{},{},{},{}",
+        let values = [
             self.strain_eng,
             self.stress_eng_pa,
             self.strain_true,
             self.stress_true_pa,
-            self.plastic_strain
-        )
+            self.plastic_strain,
+        ];
+        // `+ 0.0` turns the −0 of the undeformed point into 0.
+        values.map(|v| (v + 0.0).to_string()).join(",")
     }
 }
 
