@@ -1,7 +1,67 @@
 //! Hexahedral specimen meshes (each element becomes one CPDI1 particle domain) and the
 //! background-grid presets of Table 2.
 
+pub mod cylinder;
+pub mod gmsh;
+pub mod hex;
+
+pub use cylinder::{cylinder, CylinderDivisions, SpecimenPreset};
+
 use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+
+/// What went wrong while building, reading or checking a mesh.
+#[derive(Debug, thiserror::Error)]
+pub enum MeshError {
+    /// A length parameter (diameter, height) is not a positive finite number.
+    #[error("{name} must be a positive finite length in m, got {value}")]
+    BadDimension {
+        /// Which parameter.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The cylinder divisions cannot form a mesh.
+    #[error("invalid cylinder divisions: {0}")]
+    BadDivisions(String),
+    /// A name that is neither a preset B0–B6 nor a path to a .msh file.
+    #[error("unknown specimen mesh `{0}`: expected a preset B0..B6 or a path to a Gmsh .msh file")]
+    UnknownPreset(String),
+    /// The mesh file could not be read.
+    #[error("cannot read mesh file {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A malformed line in a mesh file.
+    #[error("{path}:{line}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number (0 when the file ended early).
+        line: usize,
+        /// What was wrong.
+        message: String,
+    },
+    /// The file holds no 8-node hexahedra (Gmsh element type 5).
+    #[error(
+        "{path}: no 8-node hexahedra (Gmsh element type 5) found; CPDI1 needs hexahedral elements"
+    )]
+    NoHexahedra {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An element is inverted or degenerate (wrong corner order, or a collapsed brick).
+    #[error("element {element} has a non-positive Jacobian determinant {det_j:e} at a Gauss point (wrong corner order or degenerate brick)")]
+    InvertedElement {
+        /// 0-based element index (or the file's element tag for imported meshes).
+        element: usize,
+        /// The smallest det J found.
+        det_j: f64,
+    },
+}
 
 /// An unstructured mesh of trilinear 8-node bricks.
 ///
@@ -13,6 +73,58 @@ pub struct HexMesh {
     pub nodes: Vec<Vector3<f64>>,
     /// Elements as 8 indices into `nodes`.
     pub cells: Vec<[usize; 8]>,
+}
+
+impl HexMesh {
+    /// The 8 corner coordinates of element `i` (m). Panics if `i` is out of range.
+    pub fn corners(&self, i: usize) -> [Vector3<f64>; 8] {
+        self.cells[i].map(|n| self.nodes[n])
+    }
+
+    /// Exact volume of element `i` (m³), by 2×2×2 Gauss quadrature of det J.
+    pub fn element_volume(&self, i: usize) -> f64 {
+        hex::volume(&self.corners(i))
+    }
+
+    /// Total volume (m³): the sum of the element volumes.
+    pub fn volume(&self) -> f64 {
+        (0..self.cells.len()).map(|i| self.element_volume(i)).sum()
+    }
+
+    /// Axis-aligned bounding box `(min, max)` of the nodes (m); `None` for a mesh without nodes.
+    pub fn bounding_box(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        let first = *self.nodes.first()?;
+        Some(self.nodes.iter().fold((first, first), |(lo, hi), x| (lo.inf(x), hi.sup(x))))
+    }
+
+    /// Check that every element has a positive Jacobian determinant at all 8 Gauss points.
+    /// `tags` (optional) gives the element numbers to report, e.g. the file's element tags.
+    pub fn check_jacobians(&self, tags: Option<&[usize]>) -> Result<(), MeshError> {
+        for i in 0..self.cells.len() {
+            let det_j = hex::gauss_jacobian_determinants(&self.corners(i))
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            if det_j.is_nan() || det_j <= 0.0 {
+                let element = tags.and_then(|t| t.get(i).copied()).unwrap_or(i);
+                return Err(MeshError::InvertedElement { element, det_j });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The specimen mesh named by `spec`: a cylinder preset `"B0"` … `"B6"` of the given diameter
+/// and height (m), or a path to a Gmsh .msh 4.1 ASCII file, used as it stands (coordinates
+/// taken as m; `diameter` and `height` are then ignored).
+pub fn specimen_mesh(spec: &str, diameter: f64, height: f64) -> Result<HexMesh, MeshError> {
+    if let Ok(preset) = spec.parse::<SpecimenPreset>() {
+        return cylinder(diameter, height, preset.divisions());
+    }
+    let path = Path::new(spec);
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("msh")) || path.exists() {
+        return gmsh::read_msh(path);
+    }
+    Err(MeshError::UnknownPreset(spec.to_string()))
 }
 
 /// Background-grid spacings `[dx, dy, dz]` in m of the presets G0–G5 (Table 2).
