@@ -1,5 +1,8 @@
 //! Output: atomic file writes, ParaView snapshots, tables and plots.
 
+pub mod plot;
+pub mod vtu;
+
 use std::io::Write;
 use std::path::Path;
 
