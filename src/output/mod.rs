@@ -1,6 +1,7 @@
 //! Output: atomic file writes, ParaView snapshots, tables and plots.
 
 pub mod plot;
+pub mod run_dir;
 pub mod vtu;
 
 use std::io::Write;

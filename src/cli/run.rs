@@ -1,0 +1,71 @@
+//! `shpb-study run`: one SHPB case.
+
+use super::{progress_bar, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use clap::Args;
+use shpb_study::output::run_dir::{run_case_in_dir, SetupError};
+use shpb_study::shpb::Case;
+use std::path::PathBuf;
+
+/// Run one SHPB simulation from a case file.
+///
+/// The case file (TOML, or YAML with the same keys) describes the specimen, grid, material,
+/// loading, contact, time step and output; every key is optional and defaults to the seed
+/// paper's reference case (B5 on G4, μ = 0.1, v = 10.6476 m/s, 150 µs, dt = 5e-9 s), so an
+/// empty file runs the paper's case. See studies/paper.toml for every key with its unit.
+///
+/// Outputs in DIR: history.csv (time_s, f_i_N, f_t_N, f_a_N, displacement_m, height_m,
+/// kinetic_energy_J, max_radius_m), summary.json (resolved inputs, counts, dt, wall time, peak
+/// and final forces), snapshot_NNNN.vtu + specimen.pvd (open in ParaView) and forces.png.
+///
+/// Exit codes: 0 ok, 1 the run went unstable (outputs until then are kept), 2 bad input.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Case file (.toml, .yaml or .yml).
+    case: PathBuf,
+    /// Output folder [default: results/<case name>].
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// Run the case and report.
+pub fn run(args: &RunArgs) -> i32 {
+    let case = match Case::from_path(&args.case) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let dir = args.output.clone().unwrap_or_else(|| PathBuf::from("results").join(&case.name));
+    let bar = progress_bar(case.loading.end_time);
+    let result = run_case_in_dir(&case, &dir, &|t| bar.set_position((t * 1e9) as u64));
+    bar.finish_and_clear();
+    match result {
+        Err(SetupError::Model(e)) => {
+            eprintln!("error: {}: {e}", args.case.display());
+            EXIT_BAD_INPUT
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            EXIT_FAILED
+        }
+        Ok(s) => {
+            println!(
+                "{} material points, {} steps of dt = {:.3e} s (stable limit {:.3e} s), {:.1} s wall",
+                s.n_particles, s.n_steps, s.dt_s, s.dt_stable_s, s.wall_s
+            );
+            println!(
+                "final forces: f_i = {:.4e} N, f_t = {:.4e} N, f_a = {:.4e} N; height {:.4e} m, max radius {:.4e} m",
+                s.final_f_i_N, s.final_f_t_N, s.final_f_a_N, s.final_height_m, s.max_radius_m
+            );
+            println!("outputs in {}", dir.display());
+            match s.error {
+                Some(e) => {
+                    eprintln!("error: run unstable: {e}");
+                    EXIT_FAILED
+                }
+                None => EXIT_OK,
+            }
+        }
+    }
+}
