@@ -1,5 +1,7 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod mesh;
+
 use clap::{Parser, Subcommand};
 
 /// Simulate, sweep and calibrate Split-Hopkinson-Pressure-Bar experiments with an explicit
@@ -14,9 +16,29 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-enum Command {}
+enum Command {
+    /// Build a specimen mesh (presets B0–B6 of Table 2) or read a Gmsh .msh file and report its
+    /// material points, CPDI vertices, volume and bounding box; `-o mesh.vtu` writes it.
+    ///
+    /// Every hexahedral element becomes one material point whose CPDI1 particle domain is the
+    /// element's trilinear brick with its 8 corner vertices (Table 2 counts 8 vertices per point).
+    /// The presets B0–B6 are O-grid cylinders (a bulged central block of n × n cells and 4 outer
+    /// blocks of n × m cells, L layers), axis y, faces at y = 0 and y = height, centred at
+    /// x = z = 0; their element counts match Table 2 within 3 % (B3 exactly). The volume is
+    /// compared with π r² h: the mesh boundary is the 4n-gon inscribed in the circle, so the
+    /// mesh is slightly smaller (by about (2π/4n)²/6).
+    ///
+    /// Examples:
+    ///   shpb-study mesh B5
+    ///   shpb-study mesh B0 --diameter 0.006 --height 0.003 -o b0.vtu
+    ///   shpb-study mesh my_specimen.msh -o specimen.vtu
+    #[command(verbatim_doc_comment)]
+    Mesh(mesh::MeshArgs),
+}
 
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
-    match cli.command {}
+    match cli.command {
+        Command::Mesh(args) => mesh::run(&args),
+    }
 }
