@@ -16,7 +16,7 @@ fn inscribed_polygon_area(r: f64, sides: usize) -> f64 {
 #[test]
 fn presets_have_documented_counts_within_3_percent_of_table2() {
     // documented real counts (table on SpecimenPreset), recomputed here as L·(n² + 4nm)
-    let documented = [585, 896, 1664, 2700, 5040, 8064, 36556];
+    let documented = [585, 924, 1664, 2700, 5187, 8064, 36556];
     let table2 = [600, 900, 1650, 2700, 5080, 8160, 36640];
     for (i, p) in SpecimenPreset::ALL.into_iter().enumerate() {
         let d = p.divisions();
@@ -26,6 +26,11 @@ fn presets_have_documented_counts_within_3_percent_of_table2() {
         assert_eq!(mesh.cells.len(), documented[i], "{p:?} mesh element count");
         let dev = (documented[i] as f64 - table2[i] as f64).abs() / table2[i] as f64;
         assert!(dev <= 0.03, "{p:?}: {dev}");
+        // near-cubic: axial size h/L against the mean in-plane size √(section area / cells)
+        let section = mesh.volume() / H;
+        let in_plane = (section / d.cells_per_layer() as f64).sqrt();
+        let aspect = H / d.layers as f64 / in_plane;
+        assert!((0.8..1.25).contains(&aspect), "{p:?}: aspect {aspect}");
     }
 }
 
@@ -46,7 +51,7 @@ fn preset_names_parse() {
     assert_eq!("b0".parse::<SpecimenPreset>().unwrap(), SpecimenPreset::B0);
     assert!("B7".parse::<SpecimenPreset>().is_err());
     assert!(specimen_mesh("B9", D, H).is_err());
-    assert_eq!(specimen_mesh("B1", D, H).unwrap().cells.len(), 896);
+    assert_eq!(specimen_mesh("B1", D, H).unwrap().cells.len(), 924);
 }
 
 #[test]
@@ -64,7 +69,7 @@ fn bad_parameters_are_errors() {
 fn jacobians_positive_everywhere() {
     let mut divs: Vec<CylinderDivisions> =
         SpecimenPreset::ALL.iter().map(|p| p.divisions()).collect();
-    for (n, m) in [(2, 1), (2, 2), (3, 5), (4, 1), (6, 6), (20, 1), (9, 12)] {
+    for (n, m) in [(2, 1), (2, 2), (2, 39), (3, 5), (4, 1), (6, 6), (20, 1), (39, 1), (9, 12)] {
         divs.push(CylinderDivisions { n, m, layers: 2 });
     }
     for d in divs {

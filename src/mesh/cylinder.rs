@@ -75,16 +75,22 @@ impl CylinderDivisions {
         }
     }
 
-    /// Shape badness (0 = ideal) of the elements: |ln(axial size / mean in-plane size)| +
-    /// |ln(circumferential size at the circle / central cell size)| + a penalty when the central
-    /// block size had to be clamped (see [`central_half_side`]).
+    /// Shape badness (0 = ideal) of the elements: 2·|ln(axial size / mean in-plane size)| (cube
+    /// likeness, weighted double) + |ln(circumferential size at the circle / central cell size)|
+    /// + a penalty when the central block size had to be clamped to [0.3 R, 0.7 R].
     pub fn badness(&self, diameter: f64, height: f64) -> f64 {
+        let (a, a_ideal) = central_half_side(0.5 * diameter, *self);
+        let clamp_penalty = if a_ideal > 0.0 { (a / a_ideal).ln().abs() } else { 10.0 };
+        2.0 * self.axial_aspect(diameter, height).ln().abs()
+            + (FRAC_PI_4 * 0.5 * diameter / a).ln().abs()
+            + clamp_penalty
+    }
+
+    /// Axial element size h/L over the mean in-plane size √(π r² / (n² + 4nm)); 1 for cubes.
+    pub fn axial_aspect(&self, diameter: f64, height: f64) -> f64 {
         let r = 0.5 * diameter;
         let in_plane = (PI * r * r / self.cells_per_layer() as f64).sqrt();
-        let axial = height / self.layers as f64;
-        let (a, a_ideal) = central_half_side(r, *self);
-        let clamp_penalty = if a_ideal > 0.0 { (a / a_ideal).ln().abs() } else { 10.0 };
-        (axial / in_plane).ln().abs() + (PI * r / (4.0 * a)).ln().abs() + clamp_penalty
+        height / self.layers as f64 / in_plane
     }
 
     fn validate(&self) -> Result<(), MeshError> {
@@ -102,28 +108,29 @@ impl CylinderDivisions {
 ///
 /// The paper's meshes are not published; these O-grid divisions were chosen by
 /// [`CylinderDivisions::for_count`] for the 4 mm × 4 mm specimen. Only B3 can be met exactly
-/// with near-cubic elements; the others are within 3 %:
+/// with near-cubic elements; the others are within 3 %. "Aspect" is the axial element size over
+/// the mean in-plane size ([`CylinderDivisions::axial_aspect`]; 1 = cube).
 ///
-/// | preset | Table 2 | n  | m | L  | elements (real) | CPDI vertices | deviation |
-/// |--------|--------:|---:|--:|---:|----------------:|--------------:|----------:|
-/// | B0     |     600 |  5 | 2 |  9 |             585 |          4680 |   −2.50 % |
-/// | B1     |     900 |  8 | 2 |  7 |             896 |          7168 |   −0.44 % |
-/// | B2     |    1650 |  8 | 2 | 13 |            1664 |         13312 |   +0.85 % |
-/// | B3     |    2700 | 10 | 2 | 15 |            2700 |         21600 |    0 %    |
-/// | B4     |    5080 | 12 | 2 | 21 |            5040 |         40320 |   −0.79 % |
-/// | B5     |    8160 | 16 | 2 | 21 |            8064 |         64512 |   −1.18 % |
-/// | B6     |   36640 | 26 | 3 | 37 |           36556 |        292448 |   −0.23 % |
+/// | preset | Table 2 | n  | m | L  | elements (real) | CPDI vertices | deviation | aspect |
+/// |--------|--------:|---:|--:|---:|----------------:|--------------:|----------:|-------:|
+/// | B0     |     600 |  5 | 2 |  9 |             585 |          4680 |   −2.50 % |   1.01 |
+/// | B1     |     900 |  6 | 2 | 11 |             924 |          7392 |   +2.67 % |   0.94 |
+/// | B2     |    1650 |  8 | 2 | 13 |            1664 |         13312 |   +0.85 % |   0.98 |
+/// | B3     |    2700 | 10 | 2 | 15 |            2700 |         21600 |    0 %    |   1.01 |
+/// | B4     |    5080 | 13 | 2 | 19 |            5187 |         41496 |   +2.11 % |   0.98 |
+/// | B5     |    8160 | 16 | 2 | 21 |            8064 |         64512 |   −1.18 % |   1.05 |
+/// | B6     |   36640 | 26 | 3 | 37 |           36556 |        292448 |   −0.23 % |   0.96 |
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SpecimenPreset {
     /// 585 elements (Table 2: 600).
     B0,
-    /// 896 elements (Table 2: 900).
+    /// 924 elements (Table 2: 900).
     B1,
     /// 1664 elements (Table 2: 1650).
     B2,
     /// 2700 elements (Table 2: 2700).
     B3,
-    /// 5040 elements (Table 2: 5080).
+    /// 5187 elements (Table 2: 5080).
     B4,
     /// 8064 elements (Table 2: 8160).
     B5,
@@ -144,7 +151,7 @@ impl SpecimenPreset {
     /// The O-grid divisions of this preset (see the table on [`SpecimenPreset`]).
     pub fn divisions(self) -> CylinderDivisions {
         let (n, m, layers) =
-            [(5, 2, 9), (8, 2, 7), (8, 2, 13), (10, 2, 15), (12, 2, 21), (16, 2, 21), (26, 3, 37)]
+            [(5, 2, 9), (6, 2, 11), (8, 2, 13), (10, 2, 15), (13, 2, 19), (16, 2, 21), (26, 3, 37)]
                 [self as usize];
         CylinderDivisions { n, m, layers }
     }
@@ -196,7 +203,10 @@ pub fn cylinder(diameter: f64, height: f64, div: CylinderDivisions) -> Result<He
             })
         })
         .collect();
-    Ok(HexMesh { nodes, cells })
+    let mesh = HexMesh { nodes, cells };
+    // guard: holds for all n < 40, m < 40 (tested), but an inverted brick must never pass
+    mesh.check_jacobians(None)?;
+    Ok(mesh)
 }
 
 fn check_length(name: &'static str, value: f64) -> Result<(), MeshError> {
