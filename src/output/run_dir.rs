@@ -2,9 +2,9 @@
 //!
 //! `summary.json` is written last and atomically, so its presence marks a finished case.
 
+use super::atomic_write;
 use super::plot::{plot_panels, Panel, Series};
 use super::vtu::{write_pvd, DataArray, VtuPiece};
-use super::atomic_write;
 use crate::shpb::model::{self, von_mises, ShpbModel};
 use crate::shpb::{Case, HistoryRow, ModelError, RunSummary, HISTORY_COLUMNS};
 use std::path::{Path, PathBuf};
@@ -42,8 +42,12 @@ pub fn run_case_in_dir(
         move |source| SetupError::Io { path, source }
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let mesh = crate::mesh::specimen_mesh(&case.specimen.mesh, case.specimen.diameter, case.specimen.height)
-        .map_err(ModelError::from)?;
+    let mesh = crate::mesh::specimen_mesh(
+        &case.specimen.mesh,
+        case.specimen.diameter,
+        case.specimen.height,
+    )
+    .map_err(ModelError::from)?;
     let mut model = ShpbModel::new(case, &mesh)?;
     let mut recorder = Recorder::new(case, &model, dir);
     let result = model::run(&mut model, |m| {

@@ -298,11 +298,13 @@ impl Case {
             positive(&format!("grid.spacing.{axis}"), h)?;
         }
         self.material.validate().map_err(|e| match e {
-            crate::material::ParamError::OutOfRange { name, value, allowed } => CaseError::Invalid {
-                key: format!("material.{name}"),
-                value: format!("{value:e}"),
-                allowed: format!("allowed {allowed}"),
-            },
+            crate::material::ParamError::OutOfRange { name, value, allowed } => {
+                CaseError::Invalid {
+                    key: format!("material.{name}"),
+                    value: format!("{value:e}"),
+                    allowed: format!("allowed {allowed}"),
+                }
+            }
         })?;
         positive("loading.velocity", self.loading.velocity)?;
         positive("loading.end_time", self.loading.end_time)?;

@@ -163,10 +163,7 @@ fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
 
 /// Largest distance of a domain corner from the loading axis (x = z = 0), m.
 pub fn max_radius(p: &Particles) -> f64 {
-    (0..p.len())
-        .flat_map(|i| p.corners(i))
-        .map(|c| c.x.hypot(c.z))
-        .fold(0.0, f64::max)
+    (0..p.len()).flat_map(|i| p.corners(i)).map(|c| c.x.hypot(c.z)).fold(0.0, f64::max)
 }
 
 /// Von Mises equivalent of a stress tensor, Pa.
@@ -177,10 +174,7 @@ pub fn von_mises(s: &Matrix3<f64>) -> f64 {
 
 /// Run `model` to its end time, calling `observe(model)` after every step. Stops at the first
 /// instability.
-pub fn run(
-    model: &mut ShpbModel,
-    mut observe: impl FnMut(&ShpbModel),
-) -> Result<(), Unstable> {
+pub fn run(model: &mut ShpbModel, mut observe: impl FnMut(&ShpbModel)) -> Result<(), Unstable> {
     observe(model);
     for _ in 0..model.n_steps {
         model.solver.step()?;
