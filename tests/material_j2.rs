@@ -189,7 +189,8 @@ fn hencky_return_is_radial() {
 
 #[test]
 fn validate_names_parameter_value_and_range() {
-    let cases: [(fn(&mut MaterialParams), &str, &str, &str); 6] = [
+    type Spoil = fn(&mut MaterialParams);
+    let cases: [(Spoil, &str, &str, &str); 6] = [
         (|p| p.youngs_modulus = -1.0e9, "youngs_modulus", "-1000000000", "> 0 Pa"),
         (|p| p.poisson_ratio = 0.5, "poisson_ratio", "0.5", "-1 < ν < 0.5"),
         (|p| p.density = 0.0, "density", "0", "> 0 kg/m³"),

@@ -339,17 +339,18 @@ fn solve4<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[
     for col in 0..4 {
         let pivot =
             (col..4).max_by(|&r, &s| a[r][col].re().abs().total_cmp(&a[s][col].re().abs()))?;
-        if !(a[pivot][col].re().abs() > 0.0) {
+        let size = a[pivot][col].re().abs();
+        if size == 0.0 || size.is_nan() {
             return None;
         }
         a.swap(col, pivot);
         b.swap(col, pivot);
         let inv = a[col][col].recip();
+        let pivot_row = a[col];
         for row in col + 1..4 {
             let f = a[row][col] * inv;
-            for k in col..4 {
-                let v = a[col][k];
-                a[row][k] -= f * v;
+            for (dst, &v) in a[row].iter_mut().zip(&pivot_row).skip(col) {
+                *dst -= f * v;
             }
             let v = b[col];
             b[row] -= f * v;
