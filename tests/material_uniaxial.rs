@@ -6,7 +6,8 @@
 //! axial log strain is `e_a + α`; the elastic lateral log strain follows from `τ_lateral = 0`
 //! (bisection); `α` itself from `q = y(α)` (bisection). No return map, no stepping.
 
-use num_dual::Dual64;
+use nalgebra::{U1, U4};
+use num_dual::{Dual64, DualSVec64};
 use shpb_study::material::{
     uniaxial_curve, ElasticLaw, Hardening, J2Plasticity, Material, MaterialParams, PointState,
     PrincipalLaw, UniaxialPoint,
@@ -189,6 +190,10 @@ fn dual_number_gradients_match_finite_differences() {
         let law = PrincipalLaw { hardening: Some(from_array(h)), ..base };
         uniaxial_curve(&law, &strains).unwrap()[2].stress_true_pa
     };
+    // All four at once with a vector dual number, checked against the same differences below.
+    let hv: [DualSVec64<4>; 4] = std::array::from_fn(|i| DualSVec64::from_re(h0[i]).derivative(i));
+    let law = PrincipalLaw { elasticity: base.elasticity.lift(), hardening: Some(from_array(hv)) };
+    let all = uniaxial_curve(&law, &strains).unwrap()[2].stress_true_pa.eps.unwrap_generic(U4, U1);
     for k in 0..4 {
         let mut hd = h0.map(Dual64::from);
         hd[k] = hd[k].derivative();
@@ -204,6 +209,7 @@ fn dual_number_gradients_match_finite_differences() {
             "d stress_true(0.015) / d parameter {k}: dual {exact:e}, central difference {fd:e}"
         );
         assert!(rel(exact, fd) < 1e-5, "parameter {k}: {exact} vs {fd}");
+        assert!(rel(all[k], exact) < 1e-12, "vector dual {} vs {exact}", all[k]);
     }
 }
 

@@ -74,6 +74,27 @@ struct DriverState<T> {
 /// marked parameters, through the same return map the solver runs. The coaxial path is exact
 /// for the exponential map, so the result does not depend on the spacing of `strains_eng`.
 ///
+/// Several parameters at once: use `num_dual::DualSVec64<N>` and `.derivative(i)` for the
+/// i-th marked parameter, e.g. all four hardening parameters:
+///
+/// ```
+/// use num_dual::DualSVec64;
+/// use shpb_study::material::{uniaxial_curve, Hardening, MaterialParams, PrincipalLaw};
+///
+/// let law = MaterialParams::default().principal_law()?;
+/// let h = law.hardening.expect("plasticity is on by default");
+/// let var = |x: f64, i: usize| DualSVec64::<4>::from_re(x).derivative(i);
+/// let dual = PrincipalLaw {
+///     elasticity: law.elasticity.lift(),
+///     hardening: Some(Hardening { y0: var(h.y0, 0), y_inf: var(h.y_inf, 1), h: var(h.h, 2), eta: var(h.eta, 3) }),
+/// };
+/// let curve = uniaxial_curve(&dual, &[0.0, 0.01, 0.02])?;
+/// let sigma = curve[2].stress_true_pa; // σ_true at 2 % engineering strain
+/// let grad = sigma.eps.unwrap_generic(nalgebra::U4, nalgebra::U1); // ∂σ/∂(y0, y_inf, h, eta)
+/// assert!(sigma.re > h.y0 && grad[0] > 0.0 && grad[1] > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
 /// Errors: [`MaterialError::InvalidStrain`] for a strain that is not finite or not below 1,
 /// [`MaterialError::NoConvergence`] if the local return or the lateral Newton fails.
 pub fn uniaxial_curve<T: DualNum<f64> + Copy>(
