@@ -64,12 +64,12 @@ impl<T: DualNum<f64> + Copy> Elasticity<T> {
         let mut moduli = [[zero; 3]; 3];
         match self.law {
             ElasticLaw::NeoHooke => {
-                let j2 = ((eps[0] + eps[1] + eps[2]) * 2.0).exp();
+                let b = eps.map(|e| (e * 2.0).exp()); // principal b_e
+                let j2 = b[0] * b[1] * b[2];
                 for i in 0..3 {
-                    let b_i = (eps[i] * 2.0).exp();
-                    tau[i] = lambda * 0.5 * (j2 - 1.0) + mu * (b_i - 1.0);
+                    tau[i] = lambda * 0.5 * (j2 - 1.0) + mu * (b[i] - 1.0);
                     moduli[i] = [lambda * j2; 3];
-                    moduli[i][i] += mu * 2.0 * b_i;
+                    moduli[i][i] += mu * 2.0 * b[i];
                 }
             }
             ElasticLaw::Hencky => {
@@ -211,7 +211,10 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
                 });
             }
             polish &= sys.norm >= RETURN_TOLERANCE;
-            sys = self.newton_step(sys, eps_trial, alpha_n, hardening)?;
+            let residual = sys.norm;
+            sys = self
+                .newton_step(sys, eps_trial, alpha_n, hardening)
+                .ok_or(MaterialError::NoConvergence { iterations: iteration, residual })?;
         }
         Err(MaterialError::NoConvergence { iterations: RETURN_MAX_ITERATIONS, residual: sys.norm })
     }
@@ -224,24 +227,25 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         state: &PrincipalState<T>,
         alpha_n: T,
     ) -> Result<[[T; 3]; 3], MaterialError> {
-        let stress = self.elasticity.principal_stress(&state.eps);
         let hardening = match self.hardening.as_ref() {
             Some(h) if state.delta_alpha.re() > 0.0 => h,
-            _ => return Ok(stress.moduli),
+            _ => return Ok(self.elasticity.principal_stress(&state.eps).moduli),
         };
         let x = [state.eps[0], state.eps[1], state.eps[2], state.delta_alpha];
+        // The Jacobian does not depend on ε_trial; any value serves (∂R/∂ε_trial = −I).
         let sys = self.local_system(x, &state.eps, alpha_n, hardening);
         let zero = T::from(0.0);
         let mut deps = [[zero; 3]; 3]; // deps[i][j] = ∂ε_i/∂ε_trial,j
         for j in 0..3 {
             let mut rhs = [zero; 4];
             rhs[j] = T::from(1.0);
-            let col = solve4(sys.jacobian, rhs).ok_or(singular(sys.norm))?;
+            let col = solve4(sys.jacobian, rhs)
+                .ok_or(MaterialError::NoConvergence { iterations: 0, residual: f64::NAN })?;
             for i in 0..3 {
                 deps[i][j] = col[i];
             }
         }
-        let d = &stress.moduli;
+        let d = &sys.stress.moduli;
         let mut out = [[zero; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
@@ -251,15 +255,16 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         Ok(out)
     }
 
-    /// One Newton step `x ← x − J⁻¹R`, halving it while the residual norm grows.
+    /// One Newton step `x ← x − J⁻¹R`, halving it while the residual norm grows (or `Δα < 0`);
+    /// `None` if the Jacobian is singular or no halved step helps.
     fn newton_step(
         &self,
         sys: LocalSystem<T>,
         eps_trial: &[T; 3],
         alpha_n: T,
         hardening: &Hardening<T>,
-    ) -> Result<LocalSystem<T>, MaterialError> {
-        let delta = solve4(sys.jacobian, sys.residual).ok_or(singular(sys.norm))?;
+    ) -> Option<LocalSystem<T>> {
+        let delta = solve4(sys.jacobian, sys.residual)?;
         let mut scale = 1.0;
         for _ in 0..=MAX_HALVINGS {
             let mut x = sys.x;
@@ -269,12 +274,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             if x[3].re() >= 0.0 {
                 let next = self.local_system(x, eps_trial, alpha_n, hardening);
                 if next.norm <= sys.norm || next.norm < RETURN_TOLERANCE {
-                    return Ok(next);
+                    return Some(next);
                 }
             }
             scale *= 0.5;
         }
-        Err(MaterialError::NoConvergence { iterations: 0, residual: sys.norm })
+        None
     }
 
     /// Residual `R` and Jacobian `∂R/∂x` of the return (Eq. 13) at `x = (ε, Δα)`:
@@ -326,11 +331,6 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             norm: if norm.is_finite() { norm } else { f64::INFINITY },
         }
     }
-}
-
-/// The error for a singular local Jacobian.
-fn singular(residual: f64) -> MaterialError {
-    MaterialError::NoConvergence { iterations: 0, residual }
 }
 
 /// Solve the 4×4 system `a·x = b` by Gaussian elimination with partial pivoting (on the real
