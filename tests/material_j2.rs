@@ -225,3 +225,27 @@ fn case_file_names_and_elastic_law_parse() {
     law.update(&Matrix3::from_diagonal(&Vector3::new(0.9, 1.02, 1.02)), &mut s).unwrap();
     assert_eq!(s.alpha, 0.0);
 }
+
+#[test]
+fn very_large_steps_converge_and_bad_input_fails_cleanly() {
+    let law = MaterialParams::default().principal_law().unwrap();
+    for size in [0.1, 0.3, 0.6] {
+        for dir in [[-1.0, 0.5, 0.5], [-1.0, 0.2, 0.8], [0.3, -1.0, 0.4], [-0.2, -0.2, 0.1]] {
+            let eps_trial = dir.map(|d| d * size);
+            let out = law.update(&eps_trial, 0.0).unwrap();
+            let (q, _) = von_mises(&out.tau);
+            let y = law.hardening.unwrap().yield_stress(out.alpha);
+            assert!(out.iterations <= 12, "{size} {dir:?}: {} iterations", out.iterations);
+            assert!((q - y).abs() < 1e-9 * y, "{size} {dir:?}: q {q} y {y}");
+            // plastic flow is isochoric: the trace of the log strain is kept
+            let tr = |e: [f64; 3]| e[0] + e[1] + e[2];
+            assert!((tr(out.eps) - tr(eps_trial)).abs() < 1e-13);
+        }
+    }
+    assert!(law.update(&[f64::NAN, 0.0, 0.0], 0.0).is_err());
+    let j2 = j2(&MaterialParams::default());
+    let mut s = PointState::default();
+    assert!(j2.update(&Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, 1.0)), &mut s).is_err());
+    assert!(j2.update(&(Matrix3::identity() * f64::NAN), &mut s).is_err());
+    assert_eq!(s, PointState::default(), "a failed update must leave the state alone");
+}
