@@ -104,3 +104,92 @@ fn frictionless_compression_follows_the_homogeneous_j2_solution() {
     assert!(worst_eq < 0.02, "f_i and f_t differ by {worst_eq}");
     assert!(worst_lat < 0.05, "lateral stretch deviates {worst_lat}");
 }
+
+/// Run `case` to the end; return the history rows of the last `window` seconds and the model.
+fn run_tail(case: &Case, window: f64) -> (Vec<HistoryRow>, ShpbModel) {
+    let mut m = build(case);
+    let mut rows = Vec::new();
+    let end = case.loading.end_time;
+    model::run(&mut m, |m| {
+        if m.solver.time >= end - window {
+            rows.push(m.record());
+        }
+    })
+    .expect("stable run");
+    (rows, m)
+}
+
+fn mean(rows: &[HistoryRow], f: fn(&HistoryRow) -> f64) -> f64 {
+    rows.iter().map(f).sum::<f64>() / rows.len() as f64
+}
+
+/// Radius of the specimen at mid-height over its radius at the faces (largest corner radius in
+/// the middle tenth of the height, over that in the tenths next to the faces).
+fn barrel_ratio(m: &ShpbModel) -> f64 {
+    let p = &m.solver.particles;
+    let corners: Vec<_> = (0..p.len()).flat_map(|i| p.corners(i)).collect();
+    let (lo, hi) = corners
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.y), b.max(c.y)));
+    let h = hi - lo;
+    let radius_in = |from: f64, to: f64| {
+        corners
+            .iter()
+            .filter(|c| c.y >= lo + from * h && c.y <= lo + to * h)
+            .map(|c| c.x.hypot(c.z))
+            .fold(0.0, f64::max)
+    };
+    radius_in(0.45, 0.55) / radius_in(0.0, 0.1).max(radius_in(0.9, 1.0))
+}
+
+#[test]
+fn friction_raises_the_force_and_barrels_the_specimen() {
+    // The paper's 150 µs on B1/G3, dt = "auto"; f_i averaged over the last 5 µs.
+    let results: Vec<(f64, f64, f64)> = [0.0, 0.05, 0.35]
+        .iter()
+        .map(|&mu| {
+            let (rows, m) = run_tail(&small_case(mu, 150e-6), 5e-6);
+            (mu, mean(&rows, |r| r.f_i_n), barrel_ratio(&m))
+        })
+        .collect();
+    for (mu, f_i, barrel) in &results {
+        eprintln!("μ = {mu}: f_i = {f_i:.1} N, mid-height / face radius = {barrel:.4}");
+    }
+    let [(_, f0, b0), (_, f_low, b_low), (_, f_high, b_high)] = results[..] else { unreachable!() };
+    assert!(
+        f_high > f_low && f_low >= f0 * 0.999,
+        "f_i does not grow with μ: {f0} {f_low} {f_high}"
+    );
+    // Friction holds the faces back: the barrel grows with μ. Even at μ = 0 the faces spread
+    // less than the middle (measured ratio 1.08 on B1): the contact acts on the material points,
+    // half an element inside the faces, so the end layers carry less load and flow less (the
+    // paper's point contact; see the README).
+    assert!(
+        b_low > b0 && b_high > b_low + 0.05,
+        "barrel does not grow with μ: {b0} {b_low} {b_high}"
+    );
+}
+
+#[test]
+fn auto_time_step_gives_the_fixed_step_forces() {
+    // The paper's dt = 5e-9 s against dt = "auto" (about 8× larger here) over 60 µs on B0/G2.
+    let mut fixed = small_case(0.1, 60e-6);
+    fixed.specimen.mesh = "B0".into();
+    fixed.grid.preset = "G2".into();
+    fixed.time.dt = AutoOr::Value(5e-9);
+    let mut auto = fixed.clone();
+    auto.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    let (rows_fixed, m_fixed) = run_tail(&fixed, 10e-6);
+    let (rows_auto, m_auto) = run_tail(&auto, 10e-6);
+    let f_fixed = mean(&rows_fixed, |r| r.f_i_n);
+    let f_auto = mean(&rows_auto, |r| r.f_i_n);
+    let diff = (f_auto - f_fixed).abs() / f_fixed;
+    eprintln!(
+        "dt {:e} s: f_i = {f_fixed:.2} N; dt {:e} s: f_i = {f_auto:.2} N; difference {:.3} %",
+        m_fixed.solver.dt,
+        m_auto.solver.dt,
+        diff * 100.0
+    );
+    assert!(m_auto.solver.dt > 4.0 * m_fixed.solver.dt);
+    assert!(diff < 0.01, "f_i differs by {diff}");
+}

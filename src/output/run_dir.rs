@@ -130,7 +130,8 @@ pub fn history_csv(rows: &[HistoryRow]) -> String {
     let mut s = HISTORY_COLUMNS.join(",");
     s.push('\n');
     for r in rows {
-        let cells: Vec<String> = r.values().iter().map(|v| format!("{v:e}")).collect();
+        // `+ 0.0` turns −0 into 0.
+        let cells: Vec<String> = r.values().iter().map(|v| format!("{:e}", v + 0.0)).collect();
         s.push_str(&cells.join(","));
         s.push('\n');
     }

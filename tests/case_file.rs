@@ -1,0 +1,121 @@
+//! Case files: defaults are the paper's case, bad input gives a located error, and `run`
+//! writes its documented outputs.
+
+use shpb_study::shpb::case::{AutoOr, Case};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).expect("dir");
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write");
+    path
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("shpb-case-{name}-{}", std::process::id()))
+}
+
+#[test]
+fn empty_file_is_the_paper_case_and_studies_paper_toml_matches_it() {
+    let dir = tmp("empty");
+    let empty = Case::from_path(&write(&dir, "empty.toml", "")).expect("empty case");
+    let c = &empty;
+    assert_eq!((c.specimen.mesh.as_str(), c.grid.preset.as_str()), ("B5", "G4"));
+    assert_eq!(c.contact.friction, 0.1);
+    assert_eq!(c.loading.velocity, 10.6476);
+    assert_eq!(c.loading.end_time, 150e-6);
+    assert_eq!(c.time.dt, AutoOr::Value(5e-9));
+    assert_eq!(c.material.yield_stress, 625.95e6);
+    let paper = Case::from_path(Path::new("studies/paper.toml")).expect("paper.toml");
+    assert_eq!(paper, empty);
+    let yaml = Case::from_path(&write(&dir, "empty.yaml", "{}\n")).expect("empty yaml");
+    assert_eq!(yaml, empty);
+}
+
+#[test]
+fn yaml_and_toml_give_the_same_case() {
+    let dir = tmp("yaml");
+    let toml = "name = \"x\"\n[contact]\nfriction = 0.3\npenalty = 1e9\n[time]\ndt = \"auto\"\n";
+    let yaml = "name: x\ncontact:\n  friction: 0.3\n  penalty: 1.0e9\ntime:\n  dt: auto\n";
+    let a = Case::from_path(&write(&dir, "c.toml", toml)).expect("toml");
+    let b = Case::from_path(&write(&dir, "c.yaml", yaml)).expect("yaml");
+    assert_eq!(a, b);
+    assert_eq!(a.contact.penalty, AutoOr::Value(1e9));
+    assert!(a.time.dt.value().is_none());
+}
+
+#[test]
+fn unknown_key_wrong_type_and_bad_value_are_located_errors() {
+    let dir = tmp("bad");
+    let unknown =
+        write(&dir, "unknown.toml", "name = \"x\"\n[contact]\nfriction = 0.1\nfricton = 0.2\n");
+    let msg = Case::from_path(&unknown).expect_err("unknown key").to_string();
+    assert!(
+        msg.contains("unknown.toml") && msg.contains("line 4") && msg.contains("fricton"),
+        "{msg}"
+    );
+    let wrong = write(&dir, "wrong.yaml", "loading:\n  velocity: fast\n");
+    let msg = Case::from_path(&wrong).expect_err("wrong type").to_string();
+    assert!(msg.contains("wrong.yaml") && msg.contains('2'), "{msg}");
+    let bad = write(&dir, "bad.toml", "[contact]\nfriction = -0.1\n");
+    let msg = Case::from_path(&bad).expect_err("bad value").to_string();
+    assert!(msg.contains("contact.friction") && msg.contains(">= 0"), "{msg}");
+    let nu = write(&dir, "nu.toml", "[material]\npoisson_ratio = 0.7\n");
+    let msg = Case::from_path(&nu).expect_err("bad ν").to_string();
+    assert!(msg.contains("material.poisson_ratio") && msg.contains("0.5"), "{msg}");
+}
+
+fn shpb_study(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shpb-study")).args(args).output().expect("binary runs")
+}
+
+#[test]
+fn run_refuses_an_unstable_time_step_with_both_numbers() {
+    let dir = tmp("dt");
+    let case = write(&dir, "dt.toml", "[specimen]\nmesh = \"B0\"\n[time]\ndt = 1e-6\n");
+    let out = shpb_study(&[
+        "run",
+        case.to_str().expect("utf8"),
+        "-o",
+        dir.join("out").to_str().expect("utf8"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("1e-6") && err.contains("stable time step"), "{err}");
+}
+
+#[test]
+fn run_writes_history_summary_snapshots_and_plot() {
+    let dir = tmp("run");
+    let text = "name = \"tiny\"\n[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n\
+                [loading]\nvelocity = 40.0\nend_time = 8e-6\n[time]\ndt = \"auto\"\n[output]\nsnapshots = 2\n";
+    let case = write(&dir, "tiny.toml", text);
+    let out_dir = dir.join("out");
+    let out =
+        shpb_study(&["run", case.to_str().expect("utf8"), "-o", out_dir.to_str().expect("utf8")]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let history = std::fs::read_to_string(out_dir.join("history.csv")).expect("history.csv");
+    let header = history.lines().next().expect("header");
+    assert_eq!(header, shpb_study::shpb::HISTORY_COLUMNS.join(","));
+    let rows: Vec<Vec<f64>> = history
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    assert!(rows.len() >= 80, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r.len() == 8));
+    assert!(rows.iter().any(|r| r[1] > 1e3), "no force on s_i");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary"),
+    )
+    .expect("json");
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["n_particles"].as_u64(), Some(585));
+    assert!(summary["peak_f_i_N"].as_f64().expect("peak") > 0.0);
+    for f in ["snapshot_0000.vtu", "snapshot_0002.vtu", "specimen.pvd", "forces.png"] {
+        assert!(out_dir.join(f).exists(), "{f} missing");
+    }
+    let pvd = std::fs::read_to_string(out_dir.join("specimen.pvd")).expect("pvd");
+    assert_eq!(pvd.matches("<DataSet").count(), 3);
+}
