@@ -9,9 +9,23 @@ use clap::{Parser, Subcommand};
 /// Simulate, sweep and calibrate Split-Hopkinson-Pressure-Bar experiments with an explicit
 /// 3D material point method (CPDI1, finite J2 plasticity, rigid-plane contact).
 ///
-/// All quantities are SI: m, s, kg, Pa, N.
+/// The model is that of Maassen et al., Comp. Part. Mech. 2021 (doi 10.1007/s40571-021-00399-w):
+/// a 4 mm × 4 mm cylinder of material points between two rigid planes, the incident surface
+/// moving at 10.6476 m/s, contact forces f_i, f_t and the averaged force f_a (Eq. 14).
+///
+/// Typical workflow:
+///   shpb-study run studies/paper.toml            one case -> results/paper/
+///   shpb-study sweep studies/friction.toml       a parameter study, in parallel
+///   shpb-study analyze studies/signals.csv       bar signals -> stress-strain curve
+///   shpb-study calibrate studies/experiment.csv  fit the hardening law (L-BFGS)
+///   shpb-study curve -o curve.csv                the material law's uniaxial curve
+///   shpb-study mesh B5 -o b5.vtu                 inspect a specimen mesh in ParaView
+///   shpb-study bench                             solver throughput
+///
+/// All quantities are SI: m, s, kg, Pa, N; every output column names its unit.
+/// Exit codes: 0 ok, 1 a run failed, 2 bad input.
 #[derive(Parser, Debug)]
-#[command(name = "shpb-study", version, about, long_about)]
+#[command(name = "shpb-study", version, about, long_about, verbatim_doc_comment)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
