@@ -10,6 +10,7 @@
 //! - [`mpm`]: the solver core: background grid, CPDI1 particle domains, one USL time step (Table 3),
 //!   rigid-plane contact (section 2.1).
 //! - [`shpb`]: the SHPB case file and model: specimen between two rigid planes, forces f_i, f_t, f_a (Eq. 14).
+//! - [`signal`]: SHPB bar-signal analysis: Savitzky–Golay smoothing, pulse alignment, Eq. 8.
 //! - [`output`]: ParaView (.vtu/.pvd) snapshots, tables and atomic file writes.
 #![warn(missing_docs)]
 
@@ -18,3 +19,4 @@ pub mod mesh;
 pub mod mpm;
 pub mod output;
 pub mod shpb;
+pub mod signal;
