@@ -8,6 +8,7 @@
 pub mod pulses;
 pub mod savgol;
 pub mod setup;
+pub mod synthetic;
 pub mod table;
 pub mod waves;
 

@@ -93,7 +93,7 @@ pub struct FacePulses {
 }
 
 /// Shift the smoothed gauge signals (sample interval `dt`) to the specimen faces by the gauge distances over c0, over the incident pulse's `window`. The window
-/// is cut where the record ends; too little left is an error.
+/// must fit in the record for all three pulses.
 pub fn align(
     incident_gauge: &[f64],
     transmitted_gauge: &[f64],
@@ -111,13 +111,11 @@ pub fn align(
     let t_start = window.start as f64 * dt;
     let delay_r = 2.0 * d_i / c0;
     let delay_t = (d_i + d_t) / c0;
-    let available = record - t_start - delay_r.max(delay_t);
-    let samples = ((duration.min(available) / dt).floor() as isize + 1).max(0) as usize;
-    if samples < 8 {
-        return Err(SignalError::RecordTooShort {
-            needed: t_start + delay_r.max(delay_t) + duration,
-        });
+    let needed = t_start + delay_r.max(delay_t) + duration;
+    if needed > record {
+        return Err(SignalError::RecordTooShort { needed });
     }
+    let samples = window.end - window.start;
     let shifted = |signal: &[f64], delay: f64| -> Vec<f64> {
         (0..samples).map(|i| interpolate(signal, (t_start + delay) / dt + i as f64)).collect()
     };
