@@ -1,5 +1,7 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod analyze;
+
 use clap::{Parser, Subcommand};
 
 /// Simulate, sweep and calibrate Split-Hopkinson-Pressure-Bar experiments with an explicit
@@ -14,9 +16,14 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-enum Command {}
+enum Command {
+    /// Bar gauge signals to a stress–strain curve (Savitzky–Golay, Eq. 8).
+    Analyze(analyze::Args),
+}
 
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
-    match cli.command {}
+    match cli.command {
+        Command::Analyze(args) => analyze::run(&args),
+    }
 }

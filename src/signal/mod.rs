@@ -40,6 +40,12 @@ pub enum SignalError {
         /// Samples needed.
         needed: usize,
     },
+    /// A sample is NaN or infinite.
+    #[error("data row {row} holds a value that is not finite")]
+    NotFinite {
+        /// 1-based data row.
+        row: usize,
+    },
     /// The time column does not advance by a constant positive step.
     #[error("time column is not uniformly increasing at data row {row}")]
     UnevenTime {

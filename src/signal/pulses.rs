@@ -23,14 +23,18 @@ pub struct GaugeSignals {
 
 impl GaugeSignals {
     /// The uniform sample interval Δt, s; the time column must increase by a constant step
-    /// (within 0.1 %).
+    /// (within 0.1 %), and every value must be finite.
     pub fn sample_interval(&self) -> Result<f64, SignalError> {
         let n = self.time.len();
         if n < 2 || self.incident.len() != n || self.transmitted.len() != n {
             return Err(SignalError::TooShort { samples: n, needed: 2 });
         }
+        let finite = |i: usize| [self.time[i], self.incident[i], self.transmitted[i]];
+        if let Some(row) = (0..n).position(|i| finite(i).iter().any(|v| !v.is_finite())) {
+            return Err(SignalError::NotFinite { row: row + 1 });
+        }
         let dt = (self.time[n - 1] - self.time[0]) / (n - 1) as f64;
-        let uneven = self.time.windows(2).position(|w| !((w[1] - w[0] - dt).abs() <= 1e-3 * dt));
+        let uneven = self.time.windows(2).position(|w| (w[1] - w[0] - dt).abs() > 1e-3 * dt);
         match uneven {
             Some(row) if dt > 0.0 => Err(SignalError::UnevenTime { row: row + 1 }),
             None if dt > 0.0 => Ok(dt),

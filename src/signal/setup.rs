@@ -163,7 +163,7 @@ impl Setup {
                 )));
             }
         }
-        if self.filter.window % 2 == 0 || self.filter.window <= self.filter.order {
+        if self.filter.window.is_multiple_of(2) || self.filter.window <= self.filter.order {
             return Err(SignalError::FilterWindow {
                 order: self.filter.order,
                 window: self.filter.window,

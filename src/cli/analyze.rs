@@ -1,0 +1,124 @@
+//! `shpb-study analyze signals.csv [--setup setup.toml] [-o DIR]`: bar signals to a stress–strain
+//! curve (section 3.2, Eq. 8).
+
+use std::path::{Path, PathBuf};
+
+use shpb_study::output::atomic_write;
+use shpb_study::signal::{analyze, Analysis, GaugeSignals, Setup, Table};
+
+/// Arguments of `analyze`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// CSV with columns time_s, incident, transmitted (gauge strains, tension positive; or bridge
+    /// voltages when the setup gives a gauge factor).
+    signals: PathBuf,
+    /// Rig description (TOML: [bars], [gauges], [specimen], [filter], [pulse]); defaults to the
+    /// seed's rig.
+    #[arg(long)]
+    setup: Option<PathBuf>,
+    /// Output directory for stress_strain.csv and stress_strain.png.
+    #[arg(short, long, default_value = "results/analysis")]
+    output: PathBuf,
+}
+
+/// Column names of stress_strain.csv, in order (compression positive).
+const COLUMNS: [&str; 9] = [
+    "time_s",
+    "strain_rate_1_s",
+    "strain_eng",
+    "stress_eng_Pa",
+    "strain_true",
+    "stress_true_Pa",
+    "force_front_N",
+    "force_back_N",
+    "equilibrium_ratio",
+];
+
+/// Run `analyze`; returns the exit code.
+pub fn run(args: &Args) -> i32 {
+    let analysis = match load(args).and_then(|(raw, setup)| {
+        analyze(&raw, &setup).map_err(|e| format!("{}: {e}", args.signals.display()))
+    }) {
+        Ok(a) => a,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return 2;
+        }
+    };
+    match write(&analysis, &args.output) {
+        Ok(()) => {
+            report(&analysis, &args.output);
+            0
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            1
+        }
+    }
+}
+
+/// Read and parse the signal table and the setup.
+fn load(args: &Args) -> Result<(GaugeSignals, Setup), String> {
+    let setup = match &args.setup {
+        Some(path) => {
+            Setup::from_toml(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => Setup::default(),
+    };
+    let name = args.signals.display();
+    let table = Table::parse(&read(&args.signals)?).map_err(|e| format!("{name}: {e}"))?;
+    let raw = GaugeSignals::from_table(&table).map_err(|e| format!("{name}: {e}"))?;
+    Ok((raw, setup))
+}
+
+/// Read a text file, with the path in the error.
+pub(crate) fn read(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+/// Write stress_strain.csv and its plot into `dir`.
+fn write(analysis: &Analysis, dir: &Path) -> Result<(), String> {
+    let r = &analysis.response;
+    let columns = [
+        &r.time,
+        &r.strain_rate,
+        &r.strain_eng,
+        &r.stress_eng,
+        &r.strain_true,
+        &r.stress_true,
+        &r.force_front,
+        &r.force_back,
+        &r.equilibrium_ratio,
+    ];
+    let path = dir.join("stress_strain.csv");
+    atomic_write(&path, csv(&COLUMNS, &columns).as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Comma-separated text of equally long `columns` under `names`.
+pub(crate) fn csv(names: &[&str], columns: &[&Vec<f64>]) -> String {
+    let rows = columns.first().map_or(0, |c| c.len());
+    let mut text = names.join(",") + "\n";
+    for i in 0..rows {
+        let row: Vec<String> = columns.iter().map(|c| format!("{:e}", c[i])).collect();
+        text += &row.join(",");
+        text.push('\n');
+    }
+    text
+}
+
+/// Print a short summary of the analysed window.
+fn report(analysis: &Analysis, dir: &Path) {
+    let r = &analysis.response;
+    let n = r.time.len();
+    let peak = r.stress_eng.iter().fold(0.0_f64, |m, s| m.max(*s));
+    let mean_rate = r.strain_rate.iter().sum::<f64>() / n.max(1) as f64;
+    println!(
+        "analysed {n} samples ({:.1} µs): final strain {:.4}, peak stress {:.1} MPa, mean strain rate {:.1} 1/s",
+        r.time.last().copied().unwrap_or(0.0) * 1e6,
+        r.strain_eng.last().copied().unwrap_or(0.0),
+        peak / 1e6,
+        mean_rate
+    );
+    println!("wrote {}", dir.join("stress_strain.csv").display());
+}
