@@ -11,9 +11,11 @@
 //!   rigid-plane contact (section 2.1).
 //! - [`shpb`]: the SHPB case file and model: specimen between two rigid planes, forces f_i, f_t, f_a (Eq. 14).
 //! - [`signal`]: SHPB bar-signal analysis: Savitzky–Golay smoothing, pulse alignment, Eq. 8.
+//! - [`calibrate`]: fit of the hardening law (Eq. 10) to a curve via the uniaxial driver and L-BFGS.
 //! - [`output`]: ParaView (.vtu/.pvd) snapshots, tables and atomic file writes.
 #![warn(missing_docs)]
 
+pub mod calibrate;
 pub mod material;
 pub mod mesh;
 pub mod mpm;

@@ -1,0 +1,142 @@
+//! The measured stress–strain curve to fit (compression positive, SI units).
+
+use crate::signal::Table;
+
+use super::CalibrateError;
+
+/// Which measures a curve is given in; the driver's matching pair is fitted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CurveKind {
+    /// True (logarithmic) strain and true (Cauchy) stress.
+    #[default]
+    True,
+    /// Engineering strain and engineering (nominal) stress.
+    Engineering,
+}
+
+impl std::str::FromStr for CurveKind {
+    type Err = CalibrateError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "true" => Ok(Self::True),
+            "engineering" | "eng" => Ok(Self::Engineering),
+            other => Err(CalibrateError::BadOption(format!(
+                "curve kind `{other}`: use `true` or `engineering`"
+            ))),
+        }
+    }
+}
+
+/// A stress–strain curve with strictly increasing strain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// Which measures `strain` and `stress` are.
+    pub kind: CurveKind,
+    /// Strain (true or engineering per `kind`), compression positive, increasing.
+    pub strain: Vec<f64>,
+    /// Stress, Pa, compression positive.
+    pub stress: Vec<f64>,
+}
+
+impl Curve {
+    /// A curve from its columns; the strain must increase strictly and be below the
+    /// material's limit (engineering strain < 1).
+    pub fn new(
+        kind: CurveKind,
+        strain: Vec<f64>,
+        stress: Vec<f64>,
+    ) -> Result<Self, CalibrateError> {
+        if strain.len() != stress.len() {
+            return Err(CalibrateError::BadCurve("strain and stress differ in length".into()));
+        }
+        let values = strain.iter().chain(&stress);
+        if values.clone().any(|v| !v.is_finite()) {
+            return Err(CalibrateError::BadCurve("a strain or stress is not finite".into()));
+        }
+        if let Some(row) = strain.windows(2).position(|w| w[1] <= w[0]) {
+            let point = row + 2;
+            return Err(CalibrateError::BadCurve(format!(
+                "strain does not increase at point {point}"
+            )));
+        }
+        if kind == CurveKind::Engineering && strain.iter().any(|e| *e >= 1.0) {
+            return Err(CalibrateError::BadCurve("engineering strain must stay below 1".into()));
+        }
+        Ok(Self { kind, strain, stress })
+    }
+
+    /// Read a curve from a table. Accepted forms:
+    /// - `strain` with `stress_Pa` or `stress_MPa` (a plain curve in the measures of `kind`; the
+    ///   strain must increase strictly — the error names the file line);
+    /// - `strain_true`/`stress_true_Pa` and `strain_eng`/`stress_eng_Pa` (the output of `analyze`
+    ///   or of the material driver); `kind` picks the pair. If the table also has `time_s`
+    ///   (a time series from `analyze`), only its loading branch is used: rows up to the peak
+    ///   stress whose strain exceeds every earlier strain.
+    ///
+    /// Rows with strain below `from_strain` are dropped.
+    pub fn from_table(
+        table: &Table,
+        kind: CurveKind,
+        from_strain: f64,
+    ) -> Result<Self, CalibrateError> {
+        let (strain, stress) = if table.has("strain") {
+            let (unit, stress) = table.first_of(&["stress_Pa", "stress_MPa"])?;
+            let factor = if unit == "stress_MPa" { 1e6 } else { 1.0 };
+            (table.column("strain")?, stress.iter().map(|s| s * factor).collect::<Vec<_>>())
+        } else {
+            let (e, s) = match kind {
+                CurveKind::True => ("strain_true", "stress_true_Pa"),
+                CurveKind::Engineering => ("strain_eng", "stress_eng_Pa"),
+            };
+            (table.column(e)?, table.column(s)?.to_vec())
+        };
+        let rows: Vec<usize> = if table.has("time_s") {
+            loading_branch(strain, &stress)
+        } else {
+            if let Some(row) = strain.windows(2).position(|w| w[1] <= w[0]) {
+                return Err(CalibrateError::NotIncreasing { line: table.line_of(row + 1) });
+            }
+            (0..strain.len()).collect()
+        };
+        let rows: Vec<usize> = rows.into_iter().filter(|&i| strain[i] >= from_strain).collect();
+        Self::new(
+            kind,
+            rows.iter().map(|&i| strain[i]).collect(),
+            rows.iter().map(|&i| stress[i]).collect(),
+        )
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.strain.len()
+    }
+
+    /// True if the curve has no points.
+    pub fn is_empty(&self) -> bool {
+        self.strain.is_empty()
+    }
+
+    /// The engineering strains at which the uniaxial driver is evaluated.
+    pub fn strains_eng(&self) -> Vec<f64> {
+        match self.kind {
+            CurveKind::Engineering => self.strain.clone(),
+            CurveKind::True => self.strain.iter().map(|e| 1.0 - (-e).exp()).collect(),
+        }
+    }
+}
+
+/// Rows of a time series up to its peak stress that set a new maximum strain.
+fn loading_branch(strain: &[f64], stress: &[f64]) -> Vec<usize> {
+    if stress.is_empty() {
+        return Vec::new();
+    }
+    let peak = (0..stress.len()).fold(0, |best, i| if stress[i] > stress[best] { i } else { best });
+    let mut reached = f64::NEG_INFINITY;
+    (0..=peak.min(strain.len().saturating_sub(1)))
+        .filter(|&i| {
+            let new = strain[i] > reached;
+            reached = reached.max(strain[i]);
+            new
+        })
+        .collect()
+}

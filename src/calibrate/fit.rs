@@ -1,0 +1,281 @@
+//! The fit: a start from the data, argmin's L-BFGS (More–Thuente line search) in the
+//! transformed coordinates, optional multi-start, and standard errors from the Jacobian.
+
+use std::cell::RefCell;
+
+use argmin::core::{CostFunction, Error, Executor, Gradient, State, TerminationReason};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::quasinewton::LBFGS;
+use nalgebra::DVector;
+
+use crate::material::MaterialParams;
+
+use super::curve::Curve;
+use super::objective::{Objective, Param};
+use super::CalibrateError;
+
+/// How to fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitOptions {
+    /// Parameters to fit; the others come from `base`.
+    pub fit: Vec<Param>,
+    /// Base material: elasticity, density and the parameters not fitted.
+    pub base: MaterialParams,
+    /// Number of starts: 1 = the start estimated from the data; more add deterministic
+    /// perturbations of it (each parameter scaled within [1/3, 3]) and keep the best fit.
+    pub starts: usize,
+    /// Iteration limit of each L-BFGS run.
+    pub max_iterations: u64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            fit: Param::ALL.to_vec(),
+            base: MaterialParams::default(),
+            starts: 1,
+            max_iterations: 500,
+        }
+    }
+}
+
+/// The outcome of a fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitResult {
+    /// The base material with the fitted values set (a complete `[material]` table).
+    pub material: MaterialParams,
+    /// The fitted parameters, in the order requested.
+    pub fit: Vec<Param>,
+    /// Fitted values (units per [`Param::unit`]).
+    pub values: Vec<f64>,
+    /// Standard errors √diag(σ² (JᵀJ)⁻¹) with σ² = Σr² / (N − n); `None` if JᵀJ is singular.
+    pub std_errors: Vec<Option<f64>>,
+    /// The start the best run began from.
+    pub start: Vec<f64>,
+    /// Model stress at the data strains, Pa.
+    pub fitted: Vec<f64>,
+    /// Residuals model − measured, Pa.
+    pub residuals: Vec<f64>,
+    /// Root-mean-square residual, Pa.
+    pub rms: f64,
+    /// L-BFGS iterations of the best run.
+    pub iterations: u64,
+}
+
+/// Fit `curve` from the start estimated from the data (and further starts if asked).
+pub fn calibrate(curve: &Curve, options: &FitOptions) -> Result<FitResult, CalibrateError> {
+    let estimate = start_estimate(curve, &options.base);
+    let start: Vec<f64> = options.fit.iter().map(|p| p.get(&estimate)).collect();
+    let mut best: Option<FitResult> = None;
+    for k in 0..options.starts.max(1) {
+        let perturbed: Vec<f64> =
+            start.iter().enumerate().map(|(i, s)| s * start_factor(k, i)).collect();
+        let run = fit_from(curve, &options.base, &options.fit, &perturbed, options.max_iterations);
+        match (run, &best) {
+            (Ok(r), Some(b)) if r.rms >= b.rms => {}
+            (Ok(r), _) => best = Some(r),
+            (Err(e), None) if k + 1 == options.starts.max(1) => return Err(e),
+            (Err(_), _) => {}
+        }
+    }
+    best.ok_or_else(|| CalibrateError::Optimizer("no start converged".into()))
+}
+
+/// Multiplier of parameter `i` for start `k`: 1 for the first start, then a Kronecker
+/// (irrational-rotation) sequence in log space covering [1/3, 3].
+fn start_factor(k: usize, i: usize) -> f64 {
+    const ROTATIONS: [f64; 4] =
+        [0.618_033_988_7, 0.414_213_562_4, 0.732_050_807_6, 0.236_067_977_5];
+    if k == 0 {
+        return 1.0;
+    }
+    let fraction = (k as f64 * ROTATIONS[i % ROTATIONS.len()]).fract();
+    (3.0_f64.ln() * (2.0 * fraction - 1.0)).exp()
+}
+
+/// One L-BFGS run of the fit of `fit` (others from `base`) from the values `start`.
+pub fn fit_from(
+    curve: &Curve,
+    base: &MaterialParams,
+    fit: &[Param],
+    start: &[f64],
+    max_iterations: u64,
+) -> Result<FitResult, CalibrateError> {
+    if let Some(bad) = start.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+        let name = fit.get(bad).map_or("?", |p| p.symbol());
+        return Err(CalibrateError::BadOption(format!("start value of {name} must be positive")));
+    }
+    let objective = Objective::new(curve, base, fit, start)?;
+    let mut u = vec![0.0; fit.len()];
+    let gradient = objective.cost_and_gradient(&u)?.1;
+    let mut weight = (FIRST_STEP / gradient.iter().fold(0.0_f64, |m, g| m.max(g.abs()))).min(1.0);
+    let mut iterations = 0;
+    let mut last_reason = String::new();
+    for _ in 0..RESTARTS {
+        let remaining = max_iterations.saturating_sub(iterations);
+        let (best, spent, reason) = lbfgs(&objective, &u, weight, remaining)?;
+        iterations += spent;
+        u = best;
+        let gradient = objective.cost_and_gradient(&u)?.1;
+        if reason == TerminationReason::SolverConverged
+            || gradient.iter().all(|g| g.abs() < STATIONARY)
+        {
+            return report(&objective, &objective.params(&u), start, iterations);
+        }
+        last_reason = reason.text().to_string();
+        if reason == TerminationReason::MaxItersReached || iterations >= max_iterations {
+            break;
+        }
+        // A line search left the admissible region (the driver failed there): restart from
+        // the best point with a shorter first step.
+        weight *= 0.1;
+    }
+    Err(CalibrateError::NotConverged { iterations, reason: last_reason })
+}
+
+/// Length scale (in the transformed coordinates) of the first step of an L-BFGS run.
+const FIRST_STEP: f64 = 0.1;
+/// L-BFGS runs after a failed line search before giving up.
+const RESTARTS: usize = 6;
+/// A point counts as the optimum if every gradient component is below this.
+const STATIONARY: f64 = 1e-9;
+
+/// One L-BFGS run from `u0`; returns the best point, the iterations and why it stopped.
+fn lbfgs(
+    objective: &Objective,
+    u0: &[f64],
+    weight: f64,
+    max_iterations: u64,
+) -> Result<(Vec<f64>, u64, TerminationReason), CalibrateError> {
+    let problem = Problem { objective, weight, cache: RefCell::new(None) };
+    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 7)
+        .with_tolerance_grad(1e-13 * weight)
+        .and_then(|s| s.with_tolerance_cost(1e-16 * weight))
+        .map_err(|e| CalibrateError::Optimizer(e.to_string()))?;
+    let result = Executor::new(problem, solver)
+        .configure(|state| state.param(DVector::from_column_slice(u0)).max_iters(max_iterations))
+        .run()
+        .map_err(|e| CalibrateError::Optimizer(e.to_string()))?;
+    let state = result.state();
+    let best = state.get_best_param().map_or_else(|| u0.to_vec(), |u| u.as_slice().to_vec());
+    let reason =
+        state.get_termination_reason().cloned().unwrap_or(TerminationReason::SolverConverged);
+    Ok((best, state.get_iter(), reason))
+}
+
+/// Evaluate the model at the optimum and assemble the result with standard errors.
+fn report(
+    objective: &Objective,
+    values: &[f64],
+    start: &[f64],
+    iterations: u64,
+) -> Result<FitResult, CalibrateError> {
+    let eval = objective.evaluate(values)?;
+    let residuals = objective.residuals(&eval.stress);
+    let (points, n) = (residuals.len(), values.len());
+    let sum_squares: f64 = residuals.iter().map(|r| r * r).sum();
+    let variance = sum_squares / (points - n) as f64;
+    let normal = eval.jacobian.transpose() * &eval.jacobian;
+    let covariance = normal.try_inverse();
+    let std_errors = (0..n)
+        .map(|k| {
+            covariance.as_ref().map(|c| (variance * c[(k, k)]).sqrt()).filter(|s| s.is_finite())
+        })
+        .collect();
+    Ok(FitResult {
+        material: objective.material(values),
+        fit: objective.fit().to_vec(),
+        values: values.to_vec(),
+        std_errors,
+        start: start.to_vec(),
+        fitted: eval.stress,
+        residuals,
+        rms: (sum_squares / points as f64).sqrt(),
+        iterations,
+    })
+}
+
+/// The start estimated from the data (the fitted parameters of the result; the rest from
+/// `base`):
+/// - y0: the stress where the curve crosses the 0.2 % offset line `E (ε − 0.002)`;
+/// - h, y_inf: slope and plastic-strain intercept of a straight line through the last third of
+///   the curve against the plastic strain estimate `ε − σ/E`;
+/// - η: the inverse of the plastic strain at which the curve's distance from that line has
+///   fallen to 1/e of its value at yield.
+pub fn start_estimate(curve: &Curve, base: &MaterialParams) -> MaterialParams {
+    let e = base.youngs_modulus;
+    let (strain, stress) = (&curve.strain, &curve.stress);
+    let peak = stress.iter().fold(0.0_f64, |m, s| m.max(*s));
+    let yield_index = (0..strain.len()).find(|&i| stress[i] < e * (strain[i] - 0.002));
+    let y0 = yield_index.map_or(peak, |i| stress[i]).max(1e-3 * peak);
+    let first = yield_index.unwrap_or(0);
+    let alpha: Vec<f64> =
+        strain.iter().zip(stress).map(|(eps, s)| (eps - s / e).max(0.0)).collect();
+    let tail = first.max(strain.len() - strain.len() / 3)..strain.len();
+    let (slope, intercept) = line_fit(&alpha[tail.clone()], &stress[tail.clone()]);
+    let h = slope.max(1e-3 * y0);
+    let y_inf = intercept.max(0.1 * y0);
+    let gap0 = (y0 - y_inf).abs();
+    let decayed = (first..strain.len())
+        .find(|&i| (stress[i] - y_inf - h * alpha[i]).abs() < gap0 / 1f64.exp());
+    let alpha_tail = alpha[tail.start].max(1e-6);
+    let eta_alpha = decayed.map_or(alpha_tail / 3.0, |i| alpha[i].max(1e-6));
+    let mut material = base.clone();
+    for (param, value) in Param::ALL.into_iter().zip([y0, y_inf, h, (1.0 / eta_alpha).max(1.0)]) {
+        param.set(&mut material, value);
+    }
+    material
+}
+
+/// Least-squares straight line `y = slope x + intercept` (slope 0 if x is constant).
+fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len().max(1) as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|x| (x - mx) * (x - mx)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    (slope, my - slope * mx)
+}
+
+/// A cached evaluation: coordinates, cost, gradient.
+type Evaluated = (Vec<f64>, f64, Vec<f64>);
+
+/// The objective as an argmin problem; cost and gradient come from one dual-number pass, cached
+/// for the line search's paired calls.
+struct Problem<'a, 'b> {
+    objective: &'b Objective<'a>,
+    /// Factor on the cost: keeps the first L-BFGS step (along −gradient) short.
+    weight: f64,
+    cache: RefCell<Option<Evaluated>>,
+}
+
+impl Problem<'_, '_> {
+    fn cost_and_gradient(&self, u: &DVector<f64>) -> Result<(f64, Vec<f64>), Error> {
+        if let Some((at, cost, gradient)) = self.cache.borrow().as_ref() {
+            if at.as_slice() == u.as_slice() {
+                return Ok((*cost, gradient.clone()));
+            }
+        }
+        let (cost, gradient) = self.objective.cost_and_gradient(u.as_slice())?;
+        let gradient: Vec<f64> = gradient.iter().map(|g| g * self.weight).collect();
+        let cost = cost * self.weight;
+        *self.cache.borrow_mut() = Some((u.as_slice().to_vec(), cost, gradient.clone()));
+        Ok((cost, gradient))
+    }
+}
+
+impl CostFunction for Problem<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, u: &Self::Param) -> Result<f64, Error> {
+        Ok(self.cost_and_gradient(u)?.0)
+    }
+}
+
+impl Gradient for Problem<'_, '_> {
+    type Param = DVector<f64>;
+    type Gradient = DVector<f64>;
+    fn gradient(&self, u: &Self::Param) -> Result<DVector<f64>, Error> {
+        Ok(DVector::from_vec(self.cost_and_gradient(u)?.1))
+    }
+}

@@ -1,0 +1,59 @@
+//! Calibration of the J2 hardening law (Eq. 10) to a measured stress–strain curve (section 3.3,
+//! Fig. 5d): least squares against the homogeneous uniaxial driver of the law the solver runs,
+//! minimised with argmin's L-BFGS using exact gradients from dual numbers.
+
+pub mod curve;
+pub mod fit;
+pub mod objective;
+
+pub use curve::{Curve, CurveKind};
+pub use fit::{calibrate, fit_from, start_estimate, FitOptions, FitResult};
+pub use objective::{ModelEvaluation, Objective, Param};
+
+use crate::material::{MaterialError, ParamError};
+use crate::signal::TableError;
+
+/// Why a calibration failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrateError {
+    /// The curve file is malformed.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// The strain column does not increase.
+    #[error("line {line}: strain does not increase (a curve needs strictly increasing strain)")]
+    NotIncreasing {
+        /// 1-based file line of the first offending row.
+        line: usize,
+    },
+    /// The curve is unusable for another reason.
+    #[error("curve: {0}")]
+    BadCurve(String),
+    /// Fewer data points than fitted parameters (plus one).
+    #[error("{points} points cannot determine {parameters} parameters (need more points than parameters)")]
+    TooFewPoints {
+        /// Points left after filtering.
+        points: usize,
+        /// Parameters to fit.
+        parameters: usize,
+    },
+    /// An option (fit list, curve kind, start) is invalid.
+    #[error("{0}")]
+    BadOption(String),
+    /// The base or fitted material is out of range.
+    #[error(transparent)]
+    Material(#[from] ParamError),
+    /// The uniaxial driver failed.
+    #[error("uniaxial driver: {0}")]
+    Driver(#[from] MaterialError),
+    /// L-BFGS stopped before reaching a stationary point.
+    #[error("fit did not converge after {iterations} iterations ({reason})")]
+    NotConverged {
+        /// Iterations spent.
+        iterations: u64,
+        /// Why the optimiser stopped.
+        reason: String,
+    },
+    /// The optimiser failed.
+    #[error("optimiser: {0}")]
+    Optimizer(String),
+}
