@@ -1,6 +1,7 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
 mod analyze;
+mod curve;
 
 use clap::{Parser, Subcommand};
 
@@ -19,11 +20,14 @@ pub struct Cli {
 enum Command {
     /// Bar gauge signals to a stress–strain curve (Savitzky–Golay, Eq. 8).
     Analyze(analyze::Args),
+    // The help text is the doc comment of `CurveArgs`.
+    Curve(curve::CurveArgs),
 }
 
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
     match cli.command {
         Command::Analyze(args) => analyze::run(&args),
+        Command::Curve(args) => curve::run(&args),
     }
 }
