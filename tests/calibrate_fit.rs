@@ -135,16 +135,11 @@ fn noisy_data_within_stated_tolerance() {
     let fit = calibrate(&curve, &FitOptions { base: base(), ..FitOptions::default() }).unwrap();
     let truth = table1();
     println!("noisy: {:?} ± {:?}, rms {:.3e} Pa", fit.values, fit.std_errors, fit.rms);
-    for k in 0..4 {
-        let se = fit.std_errors[k].unwrap();
+    for (k, t) in truth.iter().enumerate() {
+        let (value, se) = (fit.values[k], fit.std_errors[k].unwrap());
         // Within 4 standard errors of the truth, and the errors themselves small.
-        assert!(
-            (fit.values[k] - truth[k]).abs() < 4.0 * se,
-            "{:?}: {} ± {se}",
-            Param::ALL[k],
-            fit.values[k]
-        );
-        assert!(se / truth[k] < 0.05, "{:?}: se {se}", Param::ALL[k]);
+        assert!((value - t).abs() < 4.0 * se, "{:?}: {value} ± {se}", Param::ALL[k]);
+        assert!(se / t < 0.05, "{:?}: se {se}", Param::ALL[k]);
     }
     assert!((fit.rms / 5e6 - 1.0).abs() < 0.1, "rms {} vs noise 5 MPa", fit.rms);
 }

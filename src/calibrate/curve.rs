@@ -79,16 +79,17 @@ impl Curve {
         kind: CurveKind,
         from_strain: f64,
     ) -> Result<Self, CalibrateError> {
-        let (strain, stress) = if table.has("strain") {
+        let (strain_name, stress_name) = match kind {
+            CurveKind::True => ("strain_true", "stress_true_Pa"),
+            CurveKind::Engineering => ("strain_eng", "stress_eng_Pa"),
+        };
+        let (form, strain) = table.first_of(&["strain", strain_name])?;
+        let stress = if form == "strain" {
             let (unit, stress) = table.first_of(&["stress_Pa", "stress_MPa"])?;
             let factor = if unit == "stress_MPa" { 1e6 } else { 1.0 };
-            (table.column("strain")?, stress.iter().map(|s| s * factor).collect::<Vec<_>>())
+            stress.iter().map(|s| s * factor).collect::<Vec<_>>()
         } else {
-            let (e, s) = match kind {
-                CurveKind::True => ("strain_true", "stress_true_Pa"),
-                CurveKind::Engineering => ("strain_eng", "stress_eng_Pa"),
-            };
-            (table.column(e)?, table.column(s)?.to_vec())
+            table.column(stress_name)?.to_vec()
         };
         let rows: Vec<usize> = if table.has("time_s") {
             loading_branch(strain, &stress)

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use shpb_study::output::atomic_write;
+use shpb_study::output::plot::{plot_panels, Panel, Series};
 use shpb_study::signal::{analyze, Analysis, GaugeSignals, Setup, Table};
 
 /// Arguments of `analyze`.
@@ -16,7 +17,7 @@ pub struct Args {
     /// seed's rig.
     #[arg(long)]
     setup: Option<PathBuf>,
-    /// Output directory for stress_strain.csv and stress_strain.png.
+    /// Output directory for stress_strain.csv and stress_strain.png (signals, forces, curve).
     #[arg(short, long, default_value = "results/analysis")]
     output: PathBuf,
 }
@@ -92,7 +93,47 @@ fn write(analysis: &Analysis, dir: &Path) -> Result<(), String> {
     ];
     let path = dir.join("stress_strain.csv");
     atomic_write(&path, csv(&COLUMNS, &columns).as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let plot = dir.join("stress_strain.png");
+    plot_panels(&plot, &panels(analysis)).map_err(|e| format!("{}: {e}", plot.display()))
+}
+
+/// Signals, face forces and the stress–strain curve, in display units.
+fn panels(analysis: &Analysis) -> [Panel; 3] {
+    let scaled = |v: &[f64], k: f64| v.iter().map(|x| x * k).collect::<Vec<f64>>();
+    let series = |label: &str, x: Vec<f64>, y: Vec<f64>| Series { label: label.into(), x, y };
+    let (raw, r) = (&analysis.smoothed, &analysis.response);
+    let gauge_time = scaled(&raw.time, 1e6);
+    let face_time = scaled(&r.time, 1e6);
+    [
+        Panel {
+            title: "Gauge signals (smoothed, tension positive)".into(),
+            x_label: "time (µs)".into(),
+            y_label: "strain (µm/m)".into(),
+            series: vec![
+                series("incident bar", gauge_time.clone(), scaled(&raw.incident, 1e6)),
+                series("transmitter bar", gauge_time, scaled(&raw.transmitted, 1e6)),
+            ],
+        },
+        Panel {
+            title: "Specimen face forces".into(),
+            x_label: "time at specimen (µs)".into(),
+            y_label: "force (kN)".into(),
+            series: vec![
+                series("front −E A (ε_I + ε_R)", face_time.clone(), scaled(&r.force_front, 1e-3)),
+                series("back −E A ε_T", face_time, scaled(&r.force_back, 1e-3)),
+            ],
+        },
+        Panel {
+            title: "Stress–strain (Eq. 8, compression positive)".into(),
+            x_label: "strain (1)".into(),
+            y_label: "stress (MPa)".into(),
+            series: vec![
+                series("engineering", r.strain_eng.clone(), scaled(&r.stress_eng, 1e-6)),
+                series("true", r.strain_true.clone(), scaled(&r.stress_true, 1e-6)),
+            ],
+        },
+    ]
 }
 
 /// Comma-separated text of equally long `columns` under `names`.
@@ -120,5 +161,5 @@ fn report(analysis: &Analysis, dir: &Path) {
         peak / 1e6,
         mean_rate
     );
-    println!("wrote {}", dir.join("stress_strain.csv").display());
+    println!("wrote {} and stress_strain.png", dir.join("stress_strain.csv").display());
 }

@@ -1,6 +1,7 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
 mod analyze;
+mod calibrate;
 mod curve;
 mod mesh;
 
@@ -21,6 +22,8 @@ pub struct Cli {
 enum Command {
     /// Bar gauge signals to a stress–strain curve (Savitzky–Golay, Eq. 8).
     Analyze(analyze::Args),
+    /// Fit the hardening law (Eq. 10) to a stress–strain curve with L-BFGS.
+    Calibrate(calibrate::Args),
     // The help text is the doc comment of `CurveArgs`.
     Curve(curve::CurveArgs),
     /// Build a specimen mesh (presets B0–B6 of Table 2) or read a Gmsh .msh file and report its
@@ -46,6 +49,7 @@ enum Command {
 pub fn dispatch(cli: Cli) -> i32 {
     match cli.command {
         Command::Analyze(args) => analyze::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Curve(args) => curve::run(&args),
         Command::Mesh(args) => mesh::run(&args),
     }

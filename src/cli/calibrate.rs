@@ -1,0 +1,200 @@
+//! `shpb-study calibrate CURVE.csv [--fit y0,y_inf,h,eta] [--curve true|engineering]
+//! [--from-strain X] [--material BASE.toml] [-o DIR]`: fit the hardening law (Eq. 10) to a
+//! stress–strain curve through the uniaxial driver of the J2 law.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use shpb_study::calibrate::{
+    calibrate, CalibrateError, Curve, CurveKind, FitOptions, FitResult, Param,
+};
+use shpb_study::material::MaterialParams;
+use shpb_study::output::atomic_write;
+use shpb_study::output::plot::{plot_panels, Panel, Series};
+use shpb_study::signal::Table;
+
+use super::analyze::{csv, read};
+
+/// Arguments of `calibrate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Curve CSV: `strain` with `stress_Pa` or `stress_MPa`, or the output of `analyze` (or of
+    /// `curve`) as it is. Compression positive.
+    curve: PathBuf,
+    /// Parameters to fit, comma separated, from y0, y_inf, h, eta; the rest from the base.
+    #[arg(long, default_value = "y0,y_inf,h,eta")]
+    fit: String,
+    /// Which measures the curve is in (and which pair of analyze's columns to use).
+    #[arg(long = "curve", value_name = "true|engineering", default_value = "true")]
+    curve_kind: String,
+    /// Ignore points below this strain (e.g. the elastic and non-equilibrium start).
+    #[arg(long, default_value_t = 0.0)]
+    from_strain: f64,
+    /// Base material: TOML with a `[material]` table (a case file works); default Table 1.
+    #[arg(long)]
+    material: Option<PathBuf>,
+    /// Number of starts: the data estimate plus deterministic perturbations; the best is kept.
+    #[arg(long, default_value_t = 1)]
+    starts: usize,
+    /// Output directory for fit.toml, fit.csv and fit.png.
+    #[arg(short, long, default_value = "results/calibration")]
+    output: PathBuf,
+}
+
+/// The `[material]` table of fit.toml.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct MaterialTable {
+    material: MaterialParams,
+}
+
+/// Run `calibrate`; returns the exit code.
+pub fn run(args: &Args) -> i32 {
+    let (curve, options) = match load(args) {
+        Ok(loaded) => loaded,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return 2;
+        }
+    };
+    let clock = Instant::now();
+    let fit = match calibrate(&curve, &options) {
+        Ok(fit) => fit,
+        Err(e) => {
+            eprintln!("error: {}: {e}", args.curve.display());
+            return if is_bad_input(&e) { 2 } else { 1 };
+        }
+    };
+    let seconds = clock.elapsed().as_secs_f64();
+    match write(args, &curve, &fit) {
+        Ok(()) => {
+            report(&fit, curve.len(), seconds, &args.output);
+            0
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            1
+        }
+    }
+}
+
+/// User mistakes, as opposed to a fit that failed.
+fn is_bad_input(e: &CalibrateError) -> bool {
+    !matches!(
+        e,
+        CalibrateError::NotConverged { .. }
+            | CalibrateError::Optimizer(_)
+            | CalibrateError::Driver(_)
+    )
+}
+
+/// Read the curve and the base material, parse the options.
+fn load(args: &Args) -> Result<(Curve, FitOptions), String> {
+    let name = args.curve.display();
+    let kind: CurveKind = args.curve_kind.parse().map_err(|e: CalibrateError| e.to_string())?;
+    let fit = Param::parse_list(&args.fit).map_err(|e| e.to_string())?;
+    let base = match &args.material {
+        Some(path) => {
+            base_material(&read(path)?).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => MaterialParams::default(),
+    };
+    let table = Table::parse(&read(&args.curve)?).map_err(|e| format!("{name}: {e}"))?;
+    let curve =
+        Curve::from_table(&table, kind, args.from_strain).map_err(|e| format!("{name}: {e}"))?;
+    if curve.len() <= fit.len() {
+        let e = CalibrateError::TooFewPoints { points: curve.len(), parameters: fit.len() };
+        return Err(format!("{name}: {e}"));
+    }
+    Ok((curve, FitOptions { fit, base, starts: args.starts, ..FitOptions::default() }))
+}
+
+/// The `[material]` table of a TOML text.
+fn base_material(text: &str) -> Result<MaterialParams, String> {
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let material = table.remove("material").ok_or("no [material] table")?;
+    let params: MaterialParams = material.try_into().map_err(|e: toml::de::Error| e.to_string())?;
+    params.validate().map_err(|e| e.to_string())?;
+    Ok(params)
+}
+
+/// Write fit.toml, fit.csv and fit.png.
+fn write(args: &Args, curve: &Curve, fit: &FitResult) -> Result<(), String> {
+    let dir = &args.output;
+    let written = |path: PathBuf, bytes: &[u8]| {
+        atomic_write(&path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    };
+    let table = MaterialTable { material: fit.material.clone() };
+    let toml = toml::to_string(&table).map_err(|e| e.to_string())?;
+    let header = format!(
+        "# Fitted by `shpb-study calibrate` to {} ({} points, {} curve); RMS error {:.4e} Pa.\n\
+         # Paste the [material] table into a case file.\n",
+        args.curve.display(),
+        curve.len(),
+        kind_name(curve.kind),
+        fit.rms
+    );
+    written(dir.join("fit.toml"), (header + &toml).as_bytes())?;
+    let strain_name = match curve.kind {
+        CurveKind::True => "strain_true",
+        CurveKind::Engineering => "strain_eng",
+    };
+    let names = [strain_name, "stress_measured_Pa", "stress_fitted_Pa", "residual_Pa"];
+    let columns = [&curve.strain, &curve.stress, &fit.fitted, &fit.residuals];
+    written(dir.join("fit.csv"), csv(&names, &columns).as_bytes())?;
+    let plot = dir.join("fit.png");
+    plot_panels(&plot, &panels(curve, fit)).map_err(|e| format!("{}: {e}", plot.display()))
+}
+
+/// `true` or `engineering`.
+fn kind_name(kind: CurveKind) -> &'static str {
+    match kind {
+        CurveKind::True => "true",
+        CurveKind::Engineering => "engineering",
+    }
+}
+
+/// Measured against fitted curve, and the residuals.
+fn panels(curve: &Curve, fit: &FitResult) -> [Panel; 2] {
+    let mpa = |v: &[f64]| v.iter().map(|s| s * 1e-6).collect::<Vec<f64>>();
+    let series =
+        |label: &str, y: &[f64]| Series { label: label.into(), x: curve.strain.clone(), y: mpa(y) };
+    let x_label = match curve.kind {
+        CurveKind::True => "true strain (1)",
+        CurveKind::Engineering => "engineering strain (1)",
+    };
+    [
+        Panel {
+            title: "Measured and fitted stress (J2 uniaxial driver)".into(),
+            x_label: x_label.into(),
+            y_label: "stress (MPa)".into(),
+            series: vec![series("measured", &curve.stress), series("fitted", &fit.fitted)],
+        },
+        Panel {
+            title: "Residual fitted − measured".into(),
+            x_label: x_label.into(),
+            y_label: "residual (MPa)".into(),
+            series: vec![series("residual", &fit.residuals)],
+        },
+    ]
+}
+
+/// Print the parameters with standard errors, the RMS error, iterations and time.
+fn report(fit: &FitResult, points: usize, seconds: f64, dir: &Path) {
+    println!("fitted {} parameters to {points} points:", fit.fit.len());
+    for (k, param) in fit.fit.iter().enumerate() {
+        let se =
+            fit.std_errors[k].map_or("n/a (not identifiable)".to_string(), |s| format!("{s:.4e}"));
+        println!(
+            "  {:<6} {:<19} = {:.6e} ± {se} {}",
+            param.symbol(),
+            param.case_name(),
+            fit.values[k],
+            param.unit()
+        );
+    }
+    println!(
+        "RMS error {:.4e} Pa, {} L-BFGS iterations, {:.3} s",
+        fit.rms, fit.iterations, seconds
+    );
+    println!("wrote {}/fit.toml, fit.csv, fit.png", dir.display());
+}
