@@ -109,6 +109,17 @@ fn recovers_table1_from_an_engineering_curve() {
 }
 
 #[test]
+fn multi_start_keeps_the_best_and_is_deterministic() {
+    let curve = synthetic(200, 5e6, CurveKind::True);
+    let options = FitOptions { base: base(), starts: 5, ..FitOptions::default() };
+    let (a, b) = (calibrate(&curve, &options).unwrap(), calibrate(&curve, &options).unwrap());
+    assert_eq!(a, b);
+    let single = calibrate(&curve, &FitOptions { starts: 1, ..options }).unwrap();
+    assert!(a.rms <= single.rms * (1.0 + 1e-9), "{} vs {}", a.rms, single.rms);
+    assert!(max_relative_error(&a.values) < 0.05, "{:?}", a.values);
+}
+
+#[test]
 fn far_starts_converge() {
     let curve = synthetic(300, 0.0, CurveKind::True);
     for start in [
@@ -174,6 +185,8 @@ fn bad_curves_give_clear_errors() {
     assert!(Param::parse_list("y0,k").unwrap_err().to_string().contains("unknown parameter `k`"));
     assert!(Param::parse_list("y0,y0").is_err());
     assert!("plastic".parse::<CurveKind>().is_err());
+    let tensile = Curve::new(CurveKind::True, vec![0.01, 0.02], vec![-1e8, -2e8]).unwrap_err();
+    assert!(tensile.to_string().contains("compression positive"), "{tensile}");
     let mpa = Table::parse("strain,stress_MPa\n0.01,600\n0.02,650\n").unwrap();
     assert_eq!(Curve::from_table(&mpa, CurveKind::True, 0.015).unwrap().stress, vec![650e6]);
 }

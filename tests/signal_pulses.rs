@@ -126,6 +126,9 @@ fn overlapping_pulses_short_records_and_uneven_time_are_rejected() {
         transmitted: raw.transmitted[..1800].to_vec(),
     };
     assert!(matches!(analyze(&cut, &Setup::default()), Err(SignalError::RecordTooShort { .. })));
+    let mut ragged = raw.clone();
+    ragged.transmitted.pop();
+    assert_eq!(analyze(&ragged, &Setup::default()), Err(SignalError::ColumnLengths));
     let mut broken = raw.clone();
     broken.transmitted[7] = f64::NAN;
     assert_eq!(analyze(&broken, &Setup::default()), Err(SignalError::NotFinite { row: 8 }));

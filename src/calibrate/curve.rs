@@ -40,7 +40,7 @@ pub struct Curve {
 
 impl Curve {
     /// A curve from its columns; the strain must increase strictly and be below the
-    /// material's limit (engineering strain < 1).
+    /// material's limit (engineering strain < 1), and some stress must be positive.
     pub fn new(
         kind: CurveKind,
         strain: Vec<f64>,
@@ -58,6 +58,11 @@ impl Curve {
             return Err(CalibrateError::BadCurve(format!(
                 "strain does not increase at point {point}"
             )));
+        }
+        if !stress.iter().any(|s| *s > 0.0) {
+            return Err(CalibrateError::BadCurve(
+                "no positive stress: the curve must be given compression positive".into(),
+            ));
         }
         if kind == CurveKind::Engineering && strain.iter().any(|e| *e >= 1.0) {
             return Err(CalibrateError::BadCurve("engineering strain must stay below 1".into()));

@@ -161,5 +161,7 @@ fn report(analysis: &Analysis, dir: &Path) {
         peak / 1e6,
         mean_rate
     );
+    let start = analysis.smoothed.time.get(analysis.window.start).copied().unwrap_or(0.0);
+    println!("incident pulse detected at the gauge from t = {:.2} µs of the record", start * 1e6);
     println!("wrote {} and stress_strain.png", dir.join("stress_strain.csv").display());
 }

@@ -40,6 +40,9 @@ pub enum SignalError {
         /// Samples needed.
         needed: usize,
     },
+    /// The time, incident and transmitted records differ in length.
+    #[error("the time, incident and transmitted records differ in length")]
+    ColumnLengths,
     /// A sample is NaN or infinite.
     #[error("data row {row} holds a value that is not finite")]
     NotFinite {

@@ -26,7 +26,10 @@ impl GaugeSignals {
     /// (within 0.1 %), and every value must be finite.
     pub fn sample_interval(&self) -> Result<f64, SignalError> {
         let n = self.time.len();
-        if n < 2 || self.incident.len() != n || self.transmitted.len() != n {
+        if self.incident.len() != n || self.transmitted.len() != n {
+            return Err(SignalError::ColumnLengths);
+        }
+        if n < 2 {
             return Err(SignalError::TooShort { samples: n, needed: 2 });
         }
         let finite = |i: usize| [self.time[i], self.incident[i], self.transmitted[i]];
