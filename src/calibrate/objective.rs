@@ -170,11 +170,6 @@ impl<'a> Objective<'a> {
         u.iter().zip(&self.scale).map(|(u, s)| s * u.exp()).collect()
     }
 
-    /// Transformed coordinates `u = ln(p / s)` of positive parameters `p`.
-    pub fn coordinates(&self, p: &[f64]) -> Vec<f64> {
-        p.iter().zip(&self.scale).map(|(p, s)| (p / s).ln()).collect()
-    }
-
     /// The base material with the fitted parameters set to `p`.
     pub fn material(&self, p: &[f64]) -> MaterialParams {
         let mut material = self.base.clone();

@@ -192,6 +192,8 @@ fn report(fit: &FitResult, points: usize, seconds: f64, dir: &Path) {
             param.unit()
         );
     }
+    let start: Vec<String> = fit.start.iter().map(|s| format!("{s:.4e}")).collect();
+    println!("start of the best run (from the data): {}", start.join(", "));
     println!(
         "RMS error {:.4e} Pa, {} L-BFGS iterations, {:.3} s",
         fit.rms, fit.iterations, seconds
