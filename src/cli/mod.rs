@@ -3,6 +3,8 @@
 mod curve;
 mod mesh;
 mod run;
+mod analyze;
+mod calibrate;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +38,10 @@ enum Command {
     // The help text is the doc comment of `CurveArgs`.
     Curve(curve::CurveArgs),
     Run(run::RunArgs),
+    /// Bar gauge signals to a stress–strain curve (Savitzky–Golay, Eq. 8).
+    Analyze(analyze::Args),
+    /// Fit the hardening law (Eq. 10) to a stress–strain curve with L-BFGS.
+    Calibrate(calibrate::Args),
     /// Build a specimen mesh (presets B0–B6 of Table 2) or read a Gmsh .msh file and report its
     /// material points, CPDI vertices, volume and bounding box; `-o mesh.vtu` writes it.
     ///
@@ -60,6 +66,8 @@ pub fn dispatch(cli: Cli) -> i32 {
     match cli.command {
         Command::Curve(args) => curve::run(&args),
         Command::Run(args) => run::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Mesh(args) => mesh::run(&args),
     }
 }
