@@ -119,3 +119,28 @@ fn run_writes_history_summary_snapshots_and_plot() {
     let pvd = std::fs::read_to_string(out_dir.join("specimen.pvd")).expect("pvd");
     assert_eq!(pvd.matches("<DataSet").count(), 3);
 }
+
+#[test]
+fn unstable_run_names_its_reason_exits_1_and_keeps_its_outputs() {
+    // The plane moves 0.2 mm per step: far deeper than one point's size.
+    let dir = tmp("unstable");
+    let text = "[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n[loading]\nvelocity = 5000.0\n\
+                end_time = 20e-6\n[time]\ndt = \"auto\"\n";
+    let case = write(&dir, "fast.toml", text);
+    let out_dir = dir.join("out");
+    let out =
+        shpb_study(&["run", case.to_str().expect("utf8"), "-o", out_dir.to_str().expect("utf8")]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("penetration"), "{err}");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary"),
+    )
+    .expect("json");
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["error"].as_str().expect("error text").contains("penetration"));
+    assert!(summary["time_reached_s"].as_f64().expect("time") < 20e-6);
+    assert!(
+        std::fs::read_to_string(out_dir.join("history.csv")).expect("history").lines().count() > 1
+    );
+}

@@ -1,10 +1,10 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod analyze;
+mod calibrate;
 mod curve;
 mod mesh;
 mod run;
-mod analyze;
-mod calibrate;
 
 use clap::{Parser, Subcommand};
 
