@@ -7,7 +7,7 @@ base:
   grid:
     preset: G2
   loading:
-    end_time: 20.0e-6   # s
+    end_time: 60.0e-6   # s
   time:
     dt: auto
   output:

@@ -1,5 +1,10 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod analyze;
+mod calibrate;
+mod curve;
+mod mesh;
+mod run;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -7,9 +12,23 @@ use clap::{Parser, Subcommand};
 /// Simulate, sweep and calibrate Split-Hopkinson-Pressure-Bar experiments with an explicit
 /// 3D material point method (CPDI1, finite J2 plasticity, rigid-plane contact).
 ///
-/// All quantities are SI: m, s, kg, Pa, N.
+/// The model is that of Maassen et al., Comp. Part. Mech. 2021 (doi 10.1007/s40571-021-00399-w):
+/// a 4 mm × 4 mm cylinder of material points between two rigid planes, the incident surface
+/// moving at 10.6476 m/s, contact forces f_i, f_t and the averaged force f_a (Eq. 14).
+///
+/// Typical workflow:
+///   shpb-study run studies/paper.toml            one case -> results/paper/
+///   shpb-study sweep studies/friction.toml       a parameter study, in parallel
+///   shpb-study analyze studies/signals.csv       bar signals -> stress-strain curve
+///   shpb-study calibrate studies/experiment.csv  fit the hardening law (L-BFGS)
+///   shpb-study curve -o curve.csv                the material law's uniaxial curve
+///   shpb-study mesh B5 -o b5.vtu                 inspect a specimen mesh in ParaView
+///   shpb-study bench                             solver throughput
+///
+/// All quantities are SI: m, s, kg, Pa, N; every output column names its unit.
+/// Exit codes: 0 ok, 1 a run failed, 2 bad input.
 #[derive(Parser, Debug)]
-#[command(name = "shpb-study", version, about, long_about)]
+#[command(name = "shpb-study", version, about, long_about, verbatim_doc_comment)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -17,6 +36,30 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    // The help text is the doc comment of `CurveArgs`.
+    Curve(curve::CurveArgs),
+    Run(run::RunArgs),
+    /// Bar gauge signals to a stress–strain curve (Savitzky–Golay, Eq. 8).
+    Analyze(analyze::Args),
+    /// Fit the hardening law (Eq. 10) to a stress–strain curve with L-BFGS.
+    Calibrate(calibrate::Args),
+    /// Build a specimen mesh (presets B0–B6 of Table 2) or read a Gmsh .msh file and report its
+    /// material points, CPDI vertices, volume and bounding box; `-o mesh.vtu` writes it.
+    ///
+    /// Every hexahedral element becomes one material point whose CPDI1 particle domain is the
+    /// element's trilinear brick with its 8 corner vertices (Table 2 counts 8 vertices per point).
+    /// The presets B0–B6 are O-grid cylinders (a bulged central block of n × n cells and 4 outer
+    /// blocks of n × m cells, L layers), axis y, faces at y = 0 and y = height, centred at
+    /// x = z = 0; their element counts match Table 2 within 3 % (B3 exactly). The volume is
+    /// compared with π r² h: the mesh boundary is the 4n-gon inscribed in the circle, so the
+    /// mesh is slightly smaller (by about (2π/4n)²/6).
+    ///
+    /// Examples:
+    ///   shpb-study mesh B5
+    ///   shpb-study mesh B0 --diameter 0.006 --height 0.003 -o b0.vtu
+    ///   shpb-study mesh my_specimen.msh -o specimen.vtu
+    #[command(verbatim_doc_comment)]
+    Mesh(mesh::MeshArgs),
     /// Run a parameter study (a TOML or YAML study file); see `sweep --help`.
     Sweep(sweep::SweepArgs),
 }
@@ -24,6 +67,29 @@ enum Command {
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
     match cli.command {
-        Command::Sweep(args) => sweep::sweep(&args, &sweep::SolverRunner),
+        Command::Curve(args) => curve::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
+        Command::Mesh(args) => mesh::run(&args),
+        Command::Sweep(args) => sweep::sweep(&args, &shpb_study::study::SolverRunner),
     }
+}
+
+/// Exit code: success.
+pub const EXIT_OK: i32 = 0;
+/// Exit code: a run failed (went unstable).
+pub const EXIT_FAILED: i32 = 1;
+/// Exit code: bad input (file, value or flag).
+pub const EXIT_BAD_INPUT: i32 = 2;
+
+/// A progress bar over simulated time `end` (s), counted in ns.
+pub fn progress_bar(end: f64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new((end * 1e9) as u64);
+    let style = indicatif::ProgressStyle::with_template(
+        "{bar:40} {msg} simulated {pos}/{len} ns  [{elapsed_precise} elapsed, ETA {eta}]",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
 }

@@ -109,20 +109,3 @@ fn print_cases(spec: &StudySpec, cases: &[StudyCase]) {
         println!("{}  {}", c.id, c.label());
     }
 }
-
-/// The runner of the embedded MPM solver.
-pub struct SolverRunner;
-
-impl CaseRunner for SolverRunner {
-    fn run(
-        &self,
-        case: &shpb_study::shpb::Case,
-        _dir: &Path,
-        _progress: &(dyn Fn(f64) + Sync),
-    ) -> shpb_study::shpb::RunSummary {
-        // Placeholder until the solver's `run_case_in_dir` lands on main: every case fails
-        // with this reason, so the sweep machinery (expansion, folders, tables) still works.
-        let _ = case;
-        unimplemented!("the MPM solver is not in this build yet")
-    }
-}

@@ -1,6 +1,9 @@
 //! Output: atomic file writes, ParaView snapshots, tables and plots.
 
+pub mod plot;
+pub mod run_dir;
 pub mod tables;
+pub mod vtu;
 
 use std::io::Write;
 use std::path::Path;

@@ -181,8 +181,9 @@ fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
         .unwrap_or_else(|| "unknown panic".into())
 }
 
-/// The summary of a case that produced none itself.
-fn failed_summary(case: &Case, error: &str, started: Instant) -> RunSummary {
+/// The summary of a failed case that produced none itself: status `"failed"`, `error`, the
+/// wall time since `started`, and zero counts and forces.
+pub fn failed_summary(case: &Case, error: &str, started: Instant) -> RunSummary {
     RunSummary {
         case: case.clone(),
         status: "failed".into(),

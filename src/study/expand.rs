@@ -52,6 +52,11 @@ pub fn expand(spec: &StudySpec) -> Result<Vec<StudyCase>, StudyError> {
             StudyError::Case { path: spec.path.clone(), index: i + 1, message }
         })?;
         case.resolve_paths(&spec.dir);
+        check_mesh_file(&case).map_err(|message| StudyError::Case {
+            path: spec.path.clone(),
+            index: i + 1,
+            message,
+        })?;
         let id = case_id(&case);
         if cases.iter().any(|c| c.id == id) {
             continue;
@@ -64,6 +69,15 @@ pub fn expand(spec: &StudySpec) -> Result<Vec<StudyCase>, StudyError> {
         cases.push(StudyCase { id, case, params });
     }
     Ok(cases)
+}
+
+/// A mesh that is not a preset must be an existing file (found before anything runs).
+fn check_mesh_file(case: &Case) -> Result<(), String> {
+    let mesh = &case.specimen.mesh;
+    if crate::shpb::case::is_mesh_preset(mesh) || std::path::Path::new(mesh).is_file() {
+        return Ok(());
+    }
+    Err(format!("specimen.mesh = {mesh:?} is neither a preset B0..B6 nor an existing mesh file"))
 }
 
 /// The overrides of every sweep point.

@@ -8,11 +8,13 @@
 mod engine;
 mod expand;
 mod overrides;
+mod solver;
 mod spec;
 mod sugar;
 
-pub use engine::{run_study, CaseRunner, RunOptions, StudyReport};
+pub use engine::{case_dir, failed_summary, run_study, CaseRunner, RunOptions, StudyReport};
 pub use expand::{case_id, expand, plain, StudyCase};
+pub use solver::SolverRunner;
 pub use spec::{Axis, Overrides, StudySpec, SweepMode};
 
 use std::path::PathBuf;

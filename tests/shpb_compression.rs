@@ -1,0 +1,195 @@
+//! The SHPB model against independent answers: frictionless compression follows the
+//! homogeneous uniaxial-stress J2 solution; friction raises the force and barrels the specimen;
+//! the two surface forces equilibrate; the time step does not change the answer.
+
+use nalgebra::Matrix3;
+use shpb_study::material::uniaxial_curve;
+use shpb_study::mesh::specimen_mesh;
+use shpb_study::shpb::case::AutoOr;
+use shpb_study::shpb::model::{self, ShpbModel};
+use shpb_study::shpb::{Case, HistoryRow};
+
+fn small_case(friction: f64, end_time: f64) -> Case {
+    let mut case = Case::default();
+    case.specimen.mesh = "B1".into();
+    case.grid.preset = "G3".into();
+    case.contact.friction = friction;
+    case.loading.end_time = end_time;
+    case.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    case
+}
+
+fn build(case: &Case) -> ShpbModel {
+    let mesh = specimen_mesh(&case.specimen.mesh, case.specimen.diameter, case.specimen.height)
+        .expect("preset mesh");
+    ShpbModel::new(case, &mesh).expect("valid case")
+}
+
+/// Volume-averaged deformation gradient of the specimen.
+fn mean_f(m: &ShpbModel) -> Matrix3<f64> {
+    let p = &m.solver.particles;
+    let v0: f64 = p.domain.iter().map(|d| d.volume).sum();
+    (0..p.len()).map(|i| p.f[i] * p.domain[i].volume).sum::<Matrix3<f64>>() / v0
+}
+
+/// Mean of a window of samples (history row, mean F, volume).
+fn window_mean(w: &[&(HistoryRow, Matrix3<f64>, f64)]) -> (HistoryRow, Matrix3<f64>, f64) {
+    let n = w.len() as f64;
+    let mean = |g: fn(&HistoryRow) -> f64| w.iter().map(|s| g(&s.0)).sum::<f64>() / n;
+    let row = HistoryRow {
+        f_i_n: mean(|r| r.f_i_n),
+        f_t_n: mean(|r| r.f_t_n),
+        f_a_n: mean(|r| r.f_a_n),
+        height_m: mean(|r| r.height_m),
+        ..w[0].0
+    };
+    let f = w.iter().map(|s| s.1).sum::<Matrix3<f64>>() / n;
+    (row, f, w.iter().map(|s| s.2).sum::<f64>() / n)
+}
+
+#[test]
+fn frictionless_compression_follows_the_homogeneous_j2_solution() {
+    // B3 (2700 points) on G3: the deficit of the mean stress below the homogeneous solution is a
+    // particle-discretisation effect that shrinks with refinement (measured worst: B1 3.1 %,
+    // B3 1.4 %; it does not depend on the grid or the loading rate).
+    let mut case = small_case(0.0, 70e-6);
+    case.specimen.mesh = "B3".into();
+    let mut m = build(&case);
+    // Sample (row, mean F, current volume) every 0.5 µs.
+    let mut samples: Vec<(HistoryRow, Matrix3<f64>, f64)> = Vec::new();
+    model::run(&mut m, |m| {
+        let k = (m.solver.time / 0.5e-6).round();
+        if (m.solver.time - k * 0.5e-6).abs() < 0.5 * m.solver.dt {
+            let p = &m.solver.particles;
+            let volume: f64 = (0..p.len()).map(|i| p.volume(i)).sum();
+            samples.push((m.record(), mean_f(m), volume));
+        }
+    })
+    .expect("stable run");
+    let law = case.material.principal_law().expect("law");
+    // Compare once the specimen flows plastically (axial strain > 4 %), many elastic wave
+    // transits (≈ 0.8 µs each) after first contact.
+    // Elastic stress waves ring on top of the flow stress at this loading rate (period ≈ 2H/c_p
+    // ≈ 1.5 µs); compare means over 4 µs windows, which span several periods.
+    let plastic: Vec<_> = samples.iter().filter(|(_, f, _)| 1.0 - f[(1, 1)] > 0.03).collect();
+    let windows: Vec<(HistoryRow, Matrix3<f64>, f64)> =
+        plastic.chunks_exact(8).map(window_mean).collect();
+    assert!(windows.len() >= 4, "only {} plastic windows", windows.len());
+    let (mut worst_a, mut worst_i, mut worst_eq, mut worst_lat) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut overshoot = 0.0;
+    for (row, f, volume) in &windows {
+        // σ from the uniaxial-stress J2 solution at the specimen's mean axial stretch.
+        let point = uniaxial_curve(&law, &[1.0 - f[(1, 1)]]).expect("driver")[0];
+        let sigma = point.stress_true_pa;
+        let f_a_expected = sigma * m.area0;
+        // The contact acts on the material points, half an element inside the faces, so the
+        // discrete equilibrium (virtual work with a linear test field, exact for CPDI) gives
+        // f = Σ σ v / H with H the distance of the planes: f_i = σ V / H rather than σ A.
+        let f_i_expected = sigma * volume / row.height_m;
+        overshoot = f_i_expected / (sigma * m.area0 * point.lateral_stretch.powi(2));
+        let lateral = 0.5 * (f[(0, 0)] + f[(2, 2)]);
+        worst_a = worst_a.max((row.f_a_n - f_a_expected).abs() / f_a_expected);
+        worst_i = worst_i.max((row.f_i_n - f_i_expected).abs() / f_i_expected);
+        worst_eq = worst_eq.max((row.f_i_n - row.f_t_n).abs() / row.f_i_n);
+        worst_lat =
+            worst_lat.max((lateral - point.lateral_stretch).abs() / (point.lateral_stretch - 1.0));
+    }
+    eprintln!(
+        "frictionless: worst |f_a/σA0 - 1| = {worst_a:.4}, |f_i/(σV/H) - 1| = {worst_i:.4}, \
+         |f_i - f_t|/f_i = {worst_eq:.4}, lateral stretch {worst_lat:.4}; σV/H over σA at the end: {overshoot:.4}"
+    );
+    // 2 %: see the mesh note above; f_i and f_t agree far better (0.1 % measured).
+    assert!(worst_a < 0.02, "f_a deviates {worst_a}");
+    assert!(worst_i < 0.02, "f_i deviates {worst_i}");
+    assert!(worst_eq < 0.02, "f_i and f_t differ by {worst_eq}");
+    assert!(worst_lat < 0.05, "lateral stretch deviates {worst_lat}");
+}
+
+/// Run `case` to the end; return the history rows of the last `window` seconds and the model.
+fn run_tail(case: &Case, window: f64) -> (Vec<HistoryRow>, ShpbModel) {
+    let mut m = build(case);
+    let mut rows = Vec::new();
+    let end = case.loading.end_time;
+    model::run(&mut m, |m| {
+        if m.solver.time >= end - window {
+            rows.push(m.record());
+        }
+    })
+    .expect("stable run");
+    (rows, m)
+}
+
+fn mean(rows: &[HistoryRow], f: fn(&HistoryRow) -> f64) -> f64 {
+    rows.iter().map(f).sum::<f64>() / rows.len() as f64
+}
+
+/// Radius of the specimen at mid-height over its radius at the faces (largest corner radius in
+/// the middle tenth of the height, over that in the tenths next to the faces).
+fn barrel_ratio(m: &ShpbModel) -> f64 {
+    let p = &m.solver.particles;
+    let corners: Vec<_> = (0..p.len()).flat_map(|i| p.corners(i)).collect();
+    let (lo, hi) = corners
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.y), b.max(c.y)));
+    let h = hi - lo;
+    let radius_in = |from: f64, to: f64| {
+        corners
+            .iter()
+            .filter(|c| c.y >= lo + from * h && c.y <= lo + to * h)
+            .map(|c| c.x.hypot(c.z))
+            .fold(0.0, f64::max)
+    };
+    radius_in(0.45, 0.55) / radius_in(0.0, 0.1).max(radius_in(0.9, 1.0))
+}
+
+#[test]
+fn friction_raises_the_force_and_barrels_the_specimen() {
+    // The paper's 150 µs on B1/G3, dt = "auto"; f_i averaged over the last 5 µs.
+    let results: Vec<(f64, f64, f64)> = [0.0, 0.05, 0.35]
+        .iter()
+        .map(|&mu| {
+            let (rows, m) = run_tail(&small_case(mu, 150e-6), 5e-6);
+            (mu, mean(&rows, |r| r.f_i_n), barrel_ratio(&m))
+        })
+        .collect();
+    for (mu, f_i, barrel) in &results {
+        eprintln!("μ = {mu}: f_i = {f_i:.1} N, mid-height / face radius = {barrel:.4}");
+    }
+    let [(_, f0, b0), (_, f_low, b_low), (_, f_high, b_high)] = results[..] else { unreachable!() };
+    assert!(
+        f_high > f_low && f_low >= f0 * 0.999,
+        "f_i does not grow with μ: {f0} {f_low} {f_high}"
+    );
+    // Friction holds the faces back: the barrel grows with μ. Even at μ = 0 the faces spread
+    // less than the middle (measured ratio 1.08 on B1): the contact acts on the material points,
+    // half an element inside the faces, so the end layers carry less load and flow less (the
+    // paper's point contact; see the README).
+    assert!(
+        b_low > b0 && b_high > b_low + 0.05,
+        "barrel does not grow with μ: {b0} {b_low} {b_high}"
+    );
+}
+
+#[test]
+fn auto_time_step_gives_the_fixed_step_forces() {
+    // The paper's dt = 5e-9 s against dt = "auto" (about 8× larger here) over 60 µs on B0/G2.
+    let mut fixed = small_case(0.1, 60e-6);
+    fixed.specimen.mesh = "B0".into();
+    fixed.grid.preset = "G2".into();
+    fixed.time.dt = AutoOr::Value(5e-9);
+    let mut auto = fixed.clone();
+    auto.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    let (rows_fixed, m_fixed) = run_tail(&fixed, 10e-6);
+    let (rows_auto, m_auto) = run_tail(&auto, 10e-6);
+    let f_fixed = mean(&rows_fixed, |r| r.f_i_n);
+    let f_auto = mean(&rows_auto, |r| r.f_i_n);
+    let diff = (f_auto - f_fixed).abs() / f_fixed;
+    eprintln!(
+        "dt {:e} s: f_i = {f_fixed:.2} N; dt {:e} s: f_i = {f_auto:.2} N; difference {:.3} %",
+        m_fixed.solver.dt,
+        m_auto.solver.dt,
+        diff * 100.0
+    );
+    assert!(m_auto.solver.dt > 4.0 * m_fixed.solver.dt);
+    assert!(diff < 0.01, "f_i differs by {diff}");
+}
