@@ -284,3 +284,17 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
     }
     out
 }
+
+#[test]
+fn a_one_axis_study_plots_the_final_forces_against_its_axis() {
+    let text = "name = \"one\"\n[base.loading]\nend_time = 2e-6\n[sweep]\n\"specimen.mesh\" = [\"B0\", \"B1\", \"B2\"]\n";
+    let spec =
+        StudySpec::from_text(text, &PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("one.toml"))
+            .unwrap();
+    let out = fresh_dir("study_run_one_axis");
+    run_study(&expand(&spec).unwrap(), &out, &FakeRunner::new(None), &opts(2)).unwrap();
+    for plot in ["forces.png", "final_forces.png"] {
+        let bytes = std::fs::read(out.join(plot)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{plot} is a PNG");
+    }
+}

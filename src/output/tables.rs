@@ -114,7 +114,7 @@ fn summary_error(summary: &Option<Value>) -> Option<String> {
 }
 
 /// summary.json of a case folder, if it exists and parses.
-fn read_summary(dir: &Path) -> Option<Value> {
+pub fn read_summary(dir: &Path) -> Option<Value> {
     let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
     serde_json::from_str(&text).ok()
 }

@@ -58,7 +58,8 @@ fn is_finished(dir: &Path) -> bool {
     dir.join("summary.json").is_file()
 }
 
-/// Run every unfinished case of `cases` into `out_dir/cases/<id>/`, then rebuild the tables.
+/// Run every unfinished case of `cases` into `out_dir/cases/<id>/`, then rebuild the tables
+/// and the comparison plots from the case folders.
 pub fn run_study(
     cases: &[StudyCase],
     out_dir: &Path,
@@ -111,6 +112,7 @@ pub fn run_study(
         })
         .collect();
     write_study_tables(out_dir, &records).map_err(|e| out_err(out_dir, &e))?;
+    super::plots::write_study_plots(out_dir, &records).map_err(|e| out_err(out_dir, &e))?;
     let failed = records.iter().filter(|r| !summary_ok(&r.dir)).count();
     Ok(StudyReport {
         total: cases.len(),

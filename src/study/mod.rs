@@ -3,17 +3,20 @@
 //!
 //! Flow: [`StudySpec::from_path`] (parse and check, before anything runs) → [`expand`] (cases
 //! with stable ids) → [`run_study`] (parallel, resumable; a [`CaseRunner`] does one case) →
-//! [`crate::output::tables`] (summary.csv/.parquet, histories.parquet, rebuilt from the folders).
+//! [`crate::output::tables`] (summary.csv/.parquet, histories.parquet, rebuilt from the folders)
+//! and [`write_study_plots`] (forces.png, final_forces.png).
 
 mod engine;
 mod expand;
 mod overrides;
+mod plots;
 mod solver;
 mod spec;
 mod sugar;
 
 pub use engine::{case_dir, failed_summary, run_study, CaseRunner, RunOptions, StudyReport};
 pub use expand::{case_id, expand, plain, StudyCase};
+pub use plots::{write_study_plots, FINAL_FORCES_PLOT, FORCES_PLOT};
 pub use solver::SolverRunner;
 pub use spec::{Axis, Overrides, StudySpec, SweepMode};
 
