@@ -60,7 +60,7 @@ enum Command {
     ///   shpb-study mesh my_specimen.msh -o specimen.vtu
     #[command(verbatim_doc_comment)]
     Mesh(mesh::MeshArgs),
-    /// Run a parameter study (a TOML or YAML study file); see `sweep --help`.
+    // The help text is the doc comment of `SweepArgs`.
     Sweep(sweep::SweepArgs),
 }
 

@@ -21,6 +21,9 @@ use std::path::{Path, PathBuf};
 ///     [[cases]]                         # optional extra cases: overrides of the base
 ///     "contact.friction" = 0.5
 ///
+/// The same in YAML:  sweep: { contact.friction: [0.05, 0.1, 0.2] }   cases: [ { contact.friction: 0.5 } ]
+/// Unquoted TOML dotted keys (contact.friction = [...]) and nested tables mean the same paths.
+///
 /// Every path and value is checked against the case schema before anything runs; an unknown
 /// path, wrong type, empty axis or zip axes of unequal length is an error with file and line
 /// (exit code 2). Units are SI: m, s, kg, Pa, N (friction dimensionless).
@@ -31,6 +34,8 @@ use std::path::{Path, PathBuf};
 ///                         n_particles, n_steps, dt_s, wall_s, peak_/final_ f_i_N f_t_N f_a_N,
 ///                         final_height_m, max_radius_m
 ///   histories.parquet     long format: case_id, time_s, f_i_N, f_t_N, f_a_N, ...
+///   forces.png            f_i and f_a over time for every case, labelled by the swept values
+///   final_forces.png      final f_i, f_t, f_a against the swept parameter (one-axis studies)
 ///
 /// case_id is a hash of the fully resolved case. Re-running skips finished cases (those with a
 /// summary.json; --force redoes them), so an interrupted study resumes where it stopped. A
