@@ -93,6 +93,12 @@ fn missing_base_file_is_refused() {
 }
 
 #[test]
+fn missing_mesh_file_is_refused_before_running() {
+    let toml = "name = \"x\"\n[sweep]\n\"specimen.mesh\" = [\"B0\", \"no-such.msh\"]\n";
+    assert_bad("missing_mesh.toml", toml, 3, "no-such.msh");
+}
+
+#[test]
 fn unknown_top_level_key_and_missing_name_are_refused() {
     let toml = "name = \"x\"\nsweeps = 3\n";
     assert_bad("unknown_top.toml", toml, 2, "sweeps");

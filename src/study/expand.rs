@@ -1,6 +1,6 @@
 //! Expansion of a study into its cases, and the stable case id.
 
-use super::overrides::{apply_overrides, case_tree, get_path};
+use super::overrides::{apply_overrides, case_tree, check_mesh_file, get_path};
 use super::spec::{Overrides, StudySpec, SweepMode};
 use super::StudyError;
 use crate::shpb::Case;
@@ -69,15 +69,6 @@ pub fn expand(spec: &StudySpec) -> Result<Vec<StudyCase>, StudyError> {
         cases.push(StudyCase { id, case, params });
     }
     Ok(cases)
-}
-
-/// A mesh that is not a preset must be an existing file (found before anything runs).
-fn check_mesh_file(case: &Case) -> Result<(), String> {
-    let mesh = &case.specimen.mesh;
-    if crate::shpb::case::is_mesh_preset(mesh) || std::path::Path::new(mesh).is_file() {
-        return Ok(());
-    }
-    Err(format!("specimen.mesh = {mesh:?} is neither a preset B0..B6 nor an existing mesh file"))
 }
 
 /// The overrides of every sweep point.

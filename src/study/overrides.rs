@@ -1,8 +1,10 @@
 //! Overrides of a case at dotted paths, applied to the case's serde value tree and checked by
 //! deserializing the result back into [`Case`] (so the case schema is the only authority).
 
+use crate::shpb::case::is_mesh_preset;
 use crate::shpb::Case;
 use serde_json::Value;
+use std::path::Path;
 
 /// The case as a JSON value tree.
 pub fn case_tree(case: &Case) -> Value {
@@ -72,7 +74,19 @@ pub fn apply_overrides(base: &Case, overrides: &[(String, Value)]) -> Result<Cas
 }
 
 /// Check one override against the schema (on the paper's default case): unknown paths, wrong
-/// types and out-of-range values are found here, before anything runs.
-pub fn check_override(path: &str, value: &Value) -> Result<(), String> {
-    apply_overrides(&Case::default(), &[(path.to_string(), value.clone())]).map(|_| ())
+/// types, out-of-range values and missing mesh files (relative to `dir`) are found here,
+/// before anything runs.
+pub fn check_override(path: &str, value: &Value, dir: &Path) -> Result<(), String> {
+    let mut case = apply_overrides(&Case::default(), &[(path.to_string(), value.clone())])?;
+    case.resolve_paths(dir);
+    check_mesh_file(&case)
+}
+
+/// A mesh that is not a preset must be an existing file.
+pub fn check_mesh_file(case: &Case) -> Result<(), String> {
+    let mesh = &case.specimen.mesh;
+    if is_mesh_preset(mesh) || Path::new(mesh).is_file() {
+        return Ok(());
+    }
+    Err(format!("specimen.mesh = {mesh:?} is neither a preset B0..B6 nor an existing mesh file"))
 }

@@ -89,6 +89,11 @@ thread_local! {
     static STUDY_DIR: std::cell::RefCell<PathBuf> = const { std::cell::RefCell::new(PathBuf::new()) };
 }
 
+/// The folder of the study file being parsed.
+fn study_dir() -> PathBuf {
+    STUDY_DIR.with(|d| d.borrow().clone())
+}
+
 /// The keys a study file may have at the top level.
 const STUDY_KEYS: &[&str] = &["name", "base", "sweep", "cases"];
 
@@ -193,7 +198,7 @@ impl<'de> Visitor<'de> for BaseSeed {
     }
 
     fn visit_str<E: de::Error>(self, v: &str) -> Result<Case, E> {
-        let file = STUDY_DIR.with(|d| d.borrow().join(v));
+        let file = study_dir().join(v);
         Case::from_path(&file).map_err(|e| E::custom(format!("base case: {e}")))
     }
 
@@ -321,7 +326,8 @@ fn axis(path: String, values: Vec<Value>) -> Result<Vec<Axis>, String> {
         return Err(format!("sweep axis `{path}` is empty: give at least one value"));
     }
     for v in &values {
-        check_override(&path, v).map_err(|e| format!("sweep axis `{path}`, value {v}: {e}"))?;
+        check_override(&path, v, &study_dir())
+            .map_err(|e| format!("sweep axis `{path}`, value {v}: {e}"))?;
     }
     Ok(vec![Axis { path, values }])
 }
@@ -431,7 +437,7 @@ impl<'de> Visitor<'de> for OverrideValueSeed {
 
 impl OverrideValueSeed {
     fn leaf<E: de::Error>(self, v: Value) -> Result<Overrides, E> {
-        check_override(&self.path, &v)
+        check_override(&self.path, &v, &study_dir())
             .map_err(|e| E::custom(format!("case override `{}` = {v}: {e}", self.path)))?;
         Ok(vec![(self.path, v)])
     }
