@@ -166,7 +166,7 @@ fn run_case(
 }
 
 fn progress_permille(t: f64, end: f64) -> u64 {
-    (1000.0 * t / end).clamp(0.0, 1000.0) as u64
+    (1000.0 * t / end).clamp(0.0, 1000.0).round() as u64
 }
 
 /// A worker thread died outside a case (a bug in the engine, not in a runner).
@@ -221,25 +221,17 @@ impl Bars {
             if visible { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() };
         let multi = MultiProgress::with_draw_target(target);
         let study = multi.add(ProgressBar::new(total as u64));
-        let style = ProgressStyle::with_template(
-            "study {bar:30.cyan/blue} {pos}/{len} cases  elapsed {elapsed}  ETA {eta}",
-        );
-        if let Ok(style) = style {
+        if let Ok(style) = study_style() {
             study.set_style(style);
         }
         Bars { multi, study }
     }
 
-    /// A line for a case starting now: simulated time as a fraction of end_time.
+    /// A line for a case starting now: its id, swept values and simulated time.
     fn start(&self, c: &StudyCase) -> ProgressBar {
         let bar = self.multi.add(ProgressBar::new(1000));
-        let end_us = c.case.loading.end_time * 1e6;
-        let template = format!("  {{prefix}} {{bar:20}} t = {{sim}} of {end_us:.1} µs");
-        if let Ok(style) = ProgressStyle::with_template(&template) {
-            let sim = move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{:.1}", s.pos() as f64 / 1000.0 * end_us);
-            };
-            bar.set_style(style.with_key("sim", sim));
+        if let Ok(style) = case_style(c.case.loading.end_time) {
+            bar.set_style(style);
         }
         bar.set_prefix(format!("{} {}", &c.id, c.label()));
         bar
@@ -253,5 +245,35 @@ impl Bars {
 
     fn finish(&self) {
         self.study.finish();
+    }
+}
+
+/// Style of the study bar: cases done of total, elapsed, ETA.
+fn study_style() -> Result<ProgressStyle, indicatif::style::TemplateError> {
+    ProgressStyle::with_template(
+        "study {bar:30.cyan/blue} {pos}/{len} cases  elapsed {elapsed}  ETA {eta}",
+    )
+}
+
+/// Style of a case line; its position is the simulated time in thousandths of `end_time` (s).
+fn case_style(end_time: f64) -> Result<ProgressStyle, indicatif::style::TemplateError> {
+    let end_us = end_time * 1e6;
+    let template = format!("  {{prefix}} {{bar:20}} t = {{sim}} of {end_us:.1} µs");
+    let sim = move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+        let _ = write!(w, "{:.1}", s.pos() as f64 / 1000.0 * end_us);
+    };
+    Ok(ProgressStyle::with_template(&template)?.with_key("sim", sim))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_templates_parse_and_time_maps_to_thousandths() {
+        assert!(study_style().is_ok());
+        assert!(case_style(20e-6).is_ok());
+        assert_eq!(progress_permille(5e-6, 20e-6), 250);
+        assert_eq!(progress_permille(30e-6, 20e-6), 1000);
     }
 }
