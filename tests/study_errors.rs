@@ -74,6 +74,12 @@ fn zip_axes_of_different_lengths_are_refused() {
 }
 
 #[test]
+fn an_axis_given_twice_is_refused() {
+    let toml = "name = \"x\"\n[sweep]\n\"contact.friction\" = [0.1]\ncontact.friction = [0.2]\n";
+    assert_bad("twice.toml", toml, 2, "given twice");
+}
+
+#[test]
 fn malformed_syntax_is_refused() {
     let toml = "name = \"x\"\n[sweep]\n\"contact.friction\" = [0.1,\n";
     assert_bad("malformed.toml", toml, 3, "");

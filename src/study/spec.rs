@@ -69,7 +69,7 @@ impl StudySpec {
     pub fn from_text(text: &str, path: &Path) -> Result<StudySpec, StudyError> {
         let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         STUDY_DIR.with(|d| d.borrow_mut().clone_from(&dir.to_path_buf()));
-        let RawStudy(file) = parse_text(text, path, Format::of(path))?;
+        let file: StudyFile = parse_text(text, path, Format::of(path))?;
         Ok(StudySpec {
             name: file.name,
             base: file.base.unwrap_or_default(),
@@ -97,10 +97,8 @@ fn study_dir() -> PathBuf {
 /// The keys a study file may have at the top level.
 const STUDY_KEYS: &[&str] = &["name", "base", "sweep", "cases"];
 
-/// The study file as parsed (before the base file is read). Its `Deserialize` checks
-/// everything that can be checked while the parser still knows where it is.
-struct RawStudy(StudyFile);
-
+/// The study file as parsed. Its `Deserialize` checks everything while the parser still knows
+/// where it is, and reads the base case file.
 struct StudyFile {
     name: String,
     base: Option<Case>,
@@ -135,7 +133,7 @@ impl<'de> Deserialize<'de> for StudyName {
     }
 }
 
-impl<'de> Deserialize<'de> for RawStudy {
+impl<'de> Deserialize<'de> for StudyFile {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         d.deserialize_map(StudyVisitor)
     }
@@ -144,13 +142,13 @@ impl<'de> Deserialize<'de> for RawStudy {
 struct StudyVisitor;
 
 impl<'de> Visitor<'de> for StudyVisitor {
-    type Value = RawStudy;
+    type Value = StudyFile;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.write_str("a study: name, base, [sweep] and [[cases]]")
     }
 
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawStudy, A::Error> {
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<StudyFile, A::Error> {
         let mut name = None;
         let mut base = None;
         let mut sweep = Sweep::default();
@@ -165,7 +163,7 @@ impl<'de> Visitor<'de> for StudyVisitor {
             }
         }
         let name = name.ok_or_else(|| de::Error::missing_field("name"))?;
-        Ok(RawStudy(StudyFile { name, base, sweep, cases }))
+        Ok(StudyFile { name, base, sweep, cases })
     }
 }
 
@@ -234,9 +232,20 @@ impl<'de> Visitor<'de> for SweepSeed {
                 sweep.axes.extend(map.next_value_seed(AxisSeed { path: key })?);
             }
         }
+        check_unique(&sweep.axes).map_err(de::Error::custom)?;
         check_zip(&sweep).map_err(de::Error::custom)?;
         Ok(sweep)
     }
+}
+
+/// Each path is swept once (`"a.b"` and a nested `a.b` are the same path).
+fn check_unique(axes: &[Axis]) -> Result<(), String> {
+    for (i, a) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|b| b.path == a.path) {
+            return Err(format!("sweep axis `{}` is given twice", a.path));
+        }
+    }
+    Ok(())
 }
 
 /// In zip mode all axes must have the same length.
