@@ -2,6 +2,7 @@
 
 use clap::Args;
 use shpb_study::study::{expand, run_study, CaseRunner, RunOptions, StudyCase, StudySpec};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Run a parameter study: every combination of the swept values, in parallel, resumable.
@@ -76,7 +77,8 @@ pub fn sweep(args: &SweepArgs, runner: &dyn CaseRunner) -> i32 {
     let opts = RunOptions { jobs: args.jobs, force: args.force, progress: true };
     match run_study(&cases, &out_dir, runner, &opts) {
         Ok(report) => {
-            println!(
+            let _ = writeln!(
+                std::io::stdout(),
                 "{}: {} cases ({} run, {} already done), {} failed; {} at once x {} threads; results in {}",
                 spec.name,
                 report.total,
@@ -102,15 +104,17 @@ fn load(path: &Path) -> Result<(StudySpec, Vec<StudyCase>), String> {
     Ok((spec, cases))
 }
 
+/// Print the expanded cases; a closed stdout (e.g. `| head`) just ends the listing.
 fn print_cases(spec: &StudySpec, cases: &[StudyCase]) {
-    println!(
-        "study {}: {} cases ({:?} of {} axes)",
+    let mode = format!("{:?}", spec.mode).to_lowercase();
+    let mut out = std::io::stdout().lock();
+    let head = writeln!(
+        out,
+        "study {}: {} cases ({mode} of {} axes)",
         spec.name,
         cases.len(),
-        spec.mode,
         spec.axes.len()
     );
-    for c in cases {
-        println!("{}  {}", c.id, c.label());
-    }
+    let _ =
+        head.and_then(|_| cases.iter().try_for_each(|c| writeln!(out, "{}  {}", c.id, c.label())));
 }
