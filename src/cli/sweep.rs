@@ -39,8 +39,9 @@ use std::path::{Path, PathBuf};
 ///   final_forces.png      final f_i, f_t, f_a against the swept parameter (one-axis studies)
 ///
 /// case_id is a hash of the fully resolved case. Re-running skips finished cases (those with a
-/// summary.json; --force redoes them), so an interrupted study resumes where it stopped. A
-/// failed case is recorded with its reason and the others go on (exit code 1 if any failed).
+/// summary.json, failed ones included; --force, or deleting a case folder, redoes them), so an
+/// interrupted study resumes where it stopped. A failed case is recorded with its reason and
+/// the others go on (exit code 1 if any failed).
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct SweepArgs {
