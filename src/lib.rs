@@ -13,6 +13,7 @@
 //! - [`signal`]: SHPB bar-signal analysis: Savitzky–Golay smoothing, pulse alignment, Eq. 8.
 //! - [`calibrate`]: fit of the hardening law (Eq. 10) to a curve via the uniaxial driver and L-BFGS.
 //! - [`output`]: ParaView (.vtu/.pvd) snapshots, tables and atomic file writes.
+//! - [`study`]: parameter studies: study files, expansion into cases, parallel resumable runs.
 #![warn(missing_docs)]
 
 pub mod calibrate;
@@ -22,3 +23,4 @@ pub mod mpm;
 pub mod output;
 pub mod shpb;
 pub mod signal;
+pub mod study;

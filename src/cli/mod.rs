@@ -1,10 +1,11 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod analyze;
+mod calibrate;
 mod curve;
 mod mesh;
 mod run;
-mod analyze;
-mod calibrate;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -59,6 +60,8 @@ enum Command {
     ///   shpb-study mesh my_specimen.msh -o specimen.vtu
     #[command(verbatim_doc_comment)]
     Mesh(mesh::MeshArgs),
+    /// Run a parameter study (a TOML or YAML study file); see `sweep --help`.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Run the chosen subcommand and return the process exit code.
@@ -69,6 +72,7 @@ pub fn dispatch(cli: Cli) -> i32 {
         Command::Analyze(args) => analyze::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Mesh(args) => mesh::run(&args),
+        Command::Sweep(args) => sweep::sweep(&args, &shpb_study::study::SolverRunner),
     }
 }
 

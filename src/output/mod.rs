@@ -2,6 +2,7 @@
 
 pub mod plot;
 pub mod run_dir;
+pub mod tables;
 pub mod vtu;
 
 use std::io::Write;
