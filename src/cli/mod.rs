@@ -3,8 +3,11 @@
 mod analyze;
 mod calibrate;
 mod curve;
+mod gather;
 mod mesh;
 mod run;
+mod run_case;
+mod slurm;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -19,6 +22,7 @@ use clap::{Parser, Subcommand};
 /// Typical workflow:
 ///   shpb-study run studies/paper.toml            one case -> results/paper/
 ///   shpb-study sweep studies/friction.toml       a parameter study, in parallel
+///   shpb-study sweep studies/friction.toml --slurm   the same as a SLURM job array
 ///   shpb-study analyze studies/signals.csv       bar signals -> stress-strain curve
 ///   shpb-study calibrate studies/experiment.csv  fit the hardening law (L-BFGS)
 ///   shpb-study curve -o curve.csv                the material law's uniaxial curve
@@ -62,6 +66,8 @@ enum Command {
     Mesh(mesh::MeshArgs),
     /// Run a parameter study (a TOML or YAML study file); see `sweep --help`.
     Sweep(sweep::SweepArgs),
+    RunCase(run_case::RunCaseArgs),
+    Gather(gather::GatherArgs),
 }
 
 /// Run the chosen subcommand and return the process exit code.
@@ -73,6 +79,8 @@ pub fn dispatch(cli: Cli) -> i32 {
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Mesh(args) => mesh::run(&args),
         Command::Sweep(args) => sweep::sweep(&args, &shpb_study::study::SolverRunner),
+        Command::RunCase(args) => run_case::run(&args),
+        Command::Gather(args) => gather::run(&args),
     }
 }
 

@@ -52,6 +52,8 @@ pub struct SweepArgs {
     /// Redo cases that have already finished.
     #[arg(long)]
     force: bool,
+    #[command(flatten)]
+    slurm: super::slurm::SlurmArgs,
 }
 
 /// Run the subcommand with `runner` doing each case; returns the exit code.
@@ -67,7 +69,10 @@ pub fn sweep(args: &SweepArgs, runner: &dyn CaseRunner) -> i32 {
         print_cases(&spec, &cases);
         return 0;
     }
-    let out_dir = args.output.clone().unwrap_or_else(|| Path::new("results").join(&spec.name));
+    let out_dir = out_dir(&spec, args.output.as_deref());
+    if args.slurm.enabled() {
+        return super::slurm::sweep_on_slurm(&args.study, &spec, &cases, &out_dir, &args.slurm);
+    }
     let opts = RunOptions { jobs: args.jobs, force: args.force, progress: true };
     match run_study(&cases, &out_dir, runner, &opts) {
         Ok(report) => {
@@ -91,7 +96,13 @@ pub fn sweep(args: &SweepArgs, runner: &dyn CaseRunner) -> i32 {
     }
 }
 
-fn load(path: &Path) -> Result<(StudySpec, Vec<StudyCase>), String> {
+/// The study's output folder: `output` if given, else results/<study name>.
+pub(super) fn out_dir(spec: &StudySpec, output: Option<&Path>) -> PathBuf {
+    output.map_or_else(|| Path::new("results").join(&spec.name), Path::to_path_buf)
+}
+
+/// Parse, check and expand a study file; the error is the message to print.
+pub(super) fn load(path: &Path) -> Result<(StudySpec, Vec<StudyCase>), String> {
     let spec = StudySpec::from_path(path).map_err(|e| e.to_string())?;
     let cases = expand(&spec).map_err(|e| e.to_string())?;
     Ok((spec, cases))

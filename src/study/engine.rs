@@ -102,16 +102,7 @@ pub fn run_study(
     });
     bars.finish();
     results.into_iter().collect::<Result<(), _>>()?;
-    let records: Vec<CaseRecord> = cases
-        .iter()
-        .map(|c| CaseRecord {
-            case_id: c.id.clone(),
-            params: c.params.clone(),
-            dir: case_dir(out_dir, c),
-        })
-        .collect();
-    write_study_tables(out_dir, &records).map_err(|e| out_err(out_dir, &e))?;
-    let failed = records.iter().filter(|r| !summary_ok(&r.dir)).count();
+    let failed = gather(cases, out_dir)?;
     Ok(StudyReport {
         total: cases.len(),
         ran: pending.len(),
@@ -120,6 +111,44 @@ pub fn run_study(
         jobs,
         threads_per_case,
     })
+}
+
+/// Rebuild the tables (summary.csv/.parquet, histories.parquet) of `cases` from their folders
+/// in `out_dir`; returns how many cases are not ok (failed, or missing a summary.json).
+pub fn gather(cases: &[StudyCase], out_dir: &Path) -> Result<usize, StudyError> {
+    let records: Vec<CaseRecord> = cases
+        .iter()
+        .map(|c| CaseRecord {
+            case_id: c.id.clone(),
+            params: c.params.clone(),
+            dir: case_dir(out_dir, c),
+        })
+        .collect();
+    write_study_tables(out_dir, &records)
+        .map_err(|e| StudyError::Output { path: out_dir.to_path_buf(), message: e.to_string() })?;
+    Ok(records.iter().filter(|r| !summary_ok(&r.dir)).count())
+}
+
+/// Run the one case `c` into `out_dir/cases/<id>/` in a pool of `threads`, as [`run_study`]
+/// does, unless it has finished (`force` redoes it); the tables are left alone. Returns whether
+/// it ran.
+pub fn run_one(
+    c: &StudyCase,
+    out_dir: &Path,
+    runner: &dyn CaseRunner,
+    threads: usize,
+    force: bool,
+) -> Result<bool, StudyError> {
+    let dir = case_dir(out_dir, c);
+    if !force && is_finished(&dir) {
+        return Ok(false);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| StudyError::Output { path: out_dir.to_path_buf(), message: e.to_string() })?;
+    run_case(c, &dir, runner, &pool, &Bars::new(1, false))?;
+    Ok(true)
 }
 
 /// True if the case folder's summary.json says `"ok"`.

@@ -4,15 +4,20 @@
 //! Flow: [`StudySpec::from_path`] (parse and check, before anything runs) → [`expand`] (cases
 //! with stable ids) → [`run_study`] (parallel, resumable; a [`CaseRunner`] does one case) →
 //! [`crate::output::tables`] (summary.csv/.parquet, histories.parquet, rebuilt from the folders).
+//! On a cluster, [`slurm`] runs the same cases as a SLURM job array ([`run_one`] per task, then
+//! [`gather`]).
 
 mod engine;
 mod expand;
 mod overrides;
+pub mod slurm;
 mod solver;
 mod spec;
 mod sugar;
 
-pub use engine::{case_dir, failed_summary, run_study, CaseRunner, RunOptions, StudyReport};
+pub use engine::{
+    case_dir, failed_summary, gather, run_one, run_study, CaseRunner, RunOptions, StudyReport,
+};
 pub use expand::{case_id, expand, plain, StudyCase};
 pub use solver::SolverRunner;
 pub use spec::{Axis, Overrides, StudySpec, SweepMode};
