@@ -128,9 +128,9 @@ fn quick_study_on_a_slurm_array_equals_the_local_sweep() {
     let got = summary_without_wall(&slurm);
     assert_eq!(got.height(), 3, "one row per case of quick.toml");
     let status = got.column("status").unwrap().str().unwrap();
-    assert!(status.into_iter().all(|s| s == Some("ok")), "{got}");
+    assert!(status.iter().all(|s| s == Some("ok")), "{got}");
     let steps = got.column("n_steps").unwrap().cast(&DataType::Float64).unwrap();
-    assert!(steps.f64().unwrap().into_iter().all(|n| n.unwrap_or(0.0) > 0.0), "{got}");
+    assert!(steps.f64().unwrap().iter().all(|n| n.unwrap_or(0.0) > 0.0), "{got}");
     assert!(got.equals_missing(&expected), "SLURM:\n{got}\nlocal:\n{expected}");
     let histories = read_parquet(&slurm.join("histories.parquet"));
     assert!(histories.height() > 3 * 100, "{histories}");
