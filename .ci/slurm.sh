@@ -33,12 +33,13 @@ install_packages() {
   apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
-# The PID recorded for daemon $1, if that process is still alive.
+# The PID recorded for daemon $1, if that process is still alive and still that daemon (a PID
+# can be reused after a restart of the machine).
 live_pid() {
   local f="$DIR/started/$1.pid" pid
   [ -f "$f" ] || return 1
   pid=$(cat "$f")
-  kill -0 "$pid" 2>/dev/null && echo "$pid"
+  [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "$1" ] && echo "$pid"
 }
 
 # Record that this script started daemon $1, whose own PID file is $2 (daemons fork).
