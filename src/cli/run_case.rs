@@ -4,7 +4,7 @@ use super::sweep::{load, out_dir};
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use clap::Args;
 use shpb_study::study::slurm::{case_id_at, plan_dir};
-use shpb_study::study::{run_one, SolverRunner, StudyCase};
+use shpb_study::study::{case_dir, run_one, SolverRunner, StudyCase};
 use std::path::{Path, PathBuf};
 
 /// Run one case of a study: case number INDEX (from 0) of its expansion.
@@ -56,13 +56,25 @@ pub fn run(args: &RunCaseArgs) -> i32 {
     match run_one(case, &out_dir, &SolverRunner, threads, args.force) {
         Ok(ran) => {
             let what = if ran { "ran" } else { "already done" };
-            println!("{} {} ({what}, {threads} threads)", case.id, case.label());
+            let status = recorded_status(&case_dir(&out_dir, case));
+            println!("{} {}: {status} ({what}, {threads} threads)", case.id, case.label());
             EXIT_OK
         }
         Err(e) => {
             eprintln!("error: {e}");
             EXIT_FAILED
         }
+    }
+}
+
+/// `ok`, or `failed: <reason>`, as the case's summary.json says.
+fn recorded_status(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    match (summary["status"].as_str(), summary["error"].as_str()) {
+        (Some(status), Some(error)) => format!("{status}: {error}"),
+        (Some(status), None) => status.to_string(),
+        _ => "no readable summary.json".into(),
     }
 }
 
