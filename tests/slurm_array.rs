@@ -4,6 +4,7 @@
 //! reached fails the test; elsewhere the test is skipped with the reason printed.
 
 use polars::prelude::*;
+use shpb_study::study::{FINAL_FORCES_PLOT, FORCES_PLOT};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -135,6 +136,10 @@ fn quick_study_on_a_slurm_array_equals_the_local_sweep() {
     let histories = read_parquet(&slurm.join("histories.parquet"));
     assert!(histories.height() > 3 * 100, "{histories}");
     assert!(histories.equals_missing(&read_parquet(&local.join("histories.parquet"))));
+    // The gather job drew the study plots as a local sweep does.
+    for plot in [FORCES_PLOT, FINAL_FORCES_PLOT] {
+        assert!(slurm.join(plot).is_file() && local.join(plot).is_file(), "{plot}");
+    }
     // Each task logged into its own file, and the gather job into its own.
     for log in ["case-0.out", "case-1.out", "case-2.out", "gather.out"] {
         assert!(slurm.join("slurm/logs").join(log).is_file(), "{log}");

@@ -1,4 +1,4 @@
-//! `shpb-study gather`: rebuild a study's tables from its case folders.
+//! `shpb-study gather`: rebuild a study's tables and plots from its case folders.
 
 use super::sweep::{load, out_dir};
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
@@ -6,8 +6,9 @@ use clap::Args;
 use shpb_study::study::gather;
 use std::path::PathBuf;
 
-/// Rebuild summary.csv, summary.parquet and histories.parquet of a study from its case folders,
-/// with the same code as a local `sweep`; a case without a summary.json is listed as missing.
+/// Rebuild summary.csv, summary.parquet, histories.parquet and the plots of a study from its
+/// case folders, with the same code as a local `sweep`; a case without a summary.json is listed
+/// as missing.
 ///
 /// This is the job that `sweep --slurm` runs after the array. Exit codes: 0 every case is ok,
 /// 1 some case failed or is missing (or a table could not be written), 2 bad study file.

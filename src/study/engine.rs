@@ -58,7 +58,8 @@ fn is_finished(dir: &Path) -> bool {
     dir.join("summary.json").is_file()
 }
 
-/// Run every unfinished case of `cases` into `out_dir/cases/<id>/`, then rebuild the tables.
+/// Run every unfinished case of `cases` into `out_dir/cases/<id>/`, then rebuild the tables
+/// and the comparison plots from the case folders.
 pub fn run_study(
     cases: &[StudyCase],
     out_dir: &Path,
@@ -113,8 +114,8 @@ pub fn run_study(
     })
 }
 
-/// Rebuild the tables (summary.csv/.parquet, histories.parquet) of `cases` from their folders
-/// in `out_dir`; returns how many cases are not ok (failed, or missing a summary.json).
+/// Rebuild the tables (summary.csv/.parquet, histories.parquet) and plots of `cases` from their
+/// folders in `out_dir`; returns how many cases are not ok (failed, or missing a summary.json).
 pub fn gather(cases: &[StudyCase], out_dir: &Path) -> Result<usize, StudyError> {
     let records: Vec<CaseRecord> = cases
         .iter()
@@ -124,8 +125,12 @@ pub fn gather(cases: &[StudyCase], out_dir: &Path) -> Result<usize, StudyError> 
             dir: case_dir(out_dir, c),
         })
         .collect();
-    write_study_tables(out_dir, &records)
-        .map_err(|e| StudyError::Output { path: out_dir.to_path_buf(), message: e.to_string() })?;
+    let out_err = |e: &dyn std::fmt::Display| StudyError::Output {
+        path: out_dir.to_path_buf(),
+        message: e.to_string(),
+    };
+    write_study_tables(out_dir, &records).map_err(|e| out_err(&e))?;
+    super::plots::write_study_plots(out_dir, &records).map_err(|e| out_err(&e))?;
     Ok(records.iter().filter(|r| !summary_ok(&r.dir)).count())
 }
 

@@ -3,13 +3,14 @@
 //!
 //! Flow: [`StudySpec::from_path`] (parse and check, before anything runs) → [`expand`] (cases
 //! with stable ids) → [`run_study`] (parallel, resumable; a [`CaseRunner`] does one case) →
-//! [`crate::output::tables`] (summary.csv/.parquet, histories.parquet, rebuilt from the folders).
-//! On a cluster, [`slurm`] runs the same cases as a SLURM job array ([`run_one`] per task, then
-//! [`gather`]).
+//! [`crate::output::tables`] (summary.csv/.parquet, histories.parquet, rebuilt from the folders)
+//! and [`write_study_plots`] (forces.png, final_forces.png). On a cluster, [`slurm`] runs the
+//! same cases as a SLURM job array ([`run_one`] per task, then [`gather`]).
 
 mod engine;
 mod expand;
 mod overrides;
+mod plots;
 pub mod slurm;
 mod solver;
 mod spec;
@@ -19,6 +20,7 @@ pub use engine::{
     case_dir, failed_summary, gather, run_one, run_study, CaseRunner, RunOptions, StudyReport,
 };
 pub use expand::{case_id, expand, plain, StudyCase};
+pub use plots::{write_study_plots, FINAL_FORCES_PLOT, FORCES_PLOT};
 pub use solver::SolverRunner;
 pub use spec::{Axis, Overrides, StudySpec, SweepMode};
 
