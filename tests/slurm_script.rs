@@ -168,3 +168,40 @@ fn job_ids_and_time_limits() {
         assert!(with_time(bad).check().is_err(), "{bad}");
     }
 }
+
+/// The fenced block that follows `marker` in docs/slurm.md.
+fn doc_block(doc: &str, marker: &str) -> String {
+    let after =
+        doc.split(marker).nth(1).unwrap_or_else(|| panic!("no '{marker}' in docs/slurm.md"));
+    let body = after.split("```bash\n").nth(1).expect("a bash block follows");
+    body.split("```").next().unwrap_or_default().to_string()
+}
+
+#[test]
+fn the_scripts_shown_in_the_docs_are_the_generated_ones() {
+    use shpb_study::study::slurm::{array_script, gather_script, PlanInputs};
+    use shpb_study::study::{expand, StudySpec};
+    let study = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/friction.toml");
+    let cases = expand(&StudySpec::from_path(Path::new(study)).unwrap()).unwrap();
+    let root = Path::new("/home/alice/shpb");
+    let inputs = PlanInputs {
+        name: "friction",
+        study: root.join("studies/friction.toml"),
+        out_dir: root.join("results/friction"),
+        exe: root.join("bin/shpb-study"),
+        cases: &cases,
+    };
+    let opts = SlurmOptions {
+        partition: Some("compute".into()),
+        time: Some("04:00:00".into()),
+        cpus_per_task: 4,
+        array_limit: Some(4),
+    };
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/slurm.md")).unwrap();
+    assert_eq!(
+        doc_block(&doc, "writes this `array.sbatch`"),
+        array_script(&inputs, &opts).unwrap()
+    );
+    assert_eq!(doc_block(&doc, "and this `gather.sbatch`"), gather_script(&inputs, &opts).unwrap());
+}
