@@ -7,7 +7,7 @@ base:
   grid:
     preset: G2
   loading:
-    end_time: 60.0e-6   # s
+    end_time: 150.0e-6  # s, the paper's full time
   time:
     dt: auto
   output:
