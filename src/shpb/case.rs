@@ -235,7 +235,7 @@ pub fn parse_text<T: serde::de::DeserializeOwned>(
         },
         Format::Yaml => match serde_saphyr::from_str(text) {
             Ok(v) => return Ok(v),
-            Err(e) => e.to_string(),
+            Err(e) => e.to_string().trim_start_matches("error: ").to_string(),
         },
     };
     Err(CaseError::Parse { path: path.to_path_buf(), message })
@@ -248,8 +248,11 @@ fn toml_message(e: &toml::de::Error, text: &str) -> String {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];
             let line = before.matches('\n').count() + 1;
-            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("line {line}, column {col}: {msg}")
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            let col = before.len() - line_start + 1;
+            // Quote the offending line, so the message names the key even for a type error.
+            let source = text[line_start..].lines().next().unwrap_or("").trim();
+            format!("line {line}, column {col}: {msg} (in `{source}`)")
         }
         None => msg,
     }
