@@ -1,5 +1,6 @@
 //! Subcommands, one file each. Exit codes: 0 ok, 1 a run failed, 2 bad input.
 
+mod bench;
 mod curve;
 mod mesh;
 mod run;
@@ -19,6 +20,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    // The help text is the doc comment of `BenchArgs`.
+    Bench(bench::BenchArgs),
     // The help text is the doc comment of `CurveArgs`.
     Curve(curve::CurveArgs),
     Run(run::RunArgs),
@@ -44,6 +47,7 @@ enum Command {
 /// Run the chosen subcommand and return the process exit code.
 pub fn dispatch(cli: Cli) -> i32 {
     match cli.command {
+        Command::Bench(args) => bench::run(&args),
         Command::Curve(args) => curve::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Mesh(args) => mesh::run(&args),

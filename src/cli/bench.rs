@@ -1,0 +1,186 @@
+//! `shpb-study bench`: time the solver on the SHPB compression setup.
+
+use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use clap::Args;
+use shpb_study::material::stress_update_cost_ns;
+use shpb_study::mesh::specimen_mesh;
+use shpb_study::mpm::PhaseTimes;
+use shpb_study::shpb::model::{INCIDENT, TRANSMISSION};
+use shpb_study::shpb::{Case, ShpbModel};
+use std::time::{Duration, Instant};
+
+/// Calls per stress-update cost probe.
+const PROBE_CALLS: usize = 200_000;
+
+/// Time the solver on the SHPB compression setup and report the throughput.
+///
+/// The setup is the paper's reference case (J2 plasticity, penalty contact with μ = 0.1,
+/// v = 10.6476 m/s, dt = 5e-9 s) with the mesh, grid and friction given here. Timing a fresh
+/// specimen would be dishonest: the material points sit half a layer below the faces, so for
+/// the first microseconds nothing touches s_i and nothing yields. So the model first runs the
+/// same case, untimed, up to `--warmup-time` (default 50 µs, the first third of the paper's
+/// 150 µs run: 0.53 mm or 13 % axial compression, in contact with both planes and, with
+/// plasticity, yielding throughout) with the fast stable step dt = "auto" (within 1 % of the
+/// dt = 5e-9 s answer); then the timed `--steps` run at the paper's dt = 5e-9 s. The report
+/// prints the contact pairs and the points that yielded during the timed steps.
+///
+/// Output: thread count, material points, wall time per phase (contact, particle-to-grid
+/// including the grid refit and buffer reduction, grid update, grid-to-particle, stress
+/// update) in ms and %, the cost of one stress update (elastic and plastic step, ns/call), and
+/// as the last line `throughput: <N> particle-steps/s` (material points × timed steps / wall
+/// time of the timed steps).
+///
+/// Examples:
+///   shpb-study bench
+///   shpb-study bench --elastic --threads 1
+///   shpb-study bench --mesh B3 --grid G3 --steps 500 --friction 0.3
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment)]
+pub struct BenchArgs {
+    /// Specimen mesh: a preset B0..B6 or a Gmsh .msh file.
+    #[arg(long, default_value = "B5")]
+    mesh: String,
+    /// Grid preset G0..G5.
+    #[arg(long, default_value = "G4")]
+    grid: String,
+    /// Timed steps.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u32).range(1..))]
+    steps: u32,
+    /// Simulated time of the untimed warm-up with dt = "auto", s (see above).
+    #[arg(long, default_value_t = 50e-6)]
+    warmup_time: f64,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    threads: Option<u32>,
+    /// Purely elastic material (plasticity off).
+    #[arg(long)]
+    elastic: bool,
+    /// Coulomb friction coefficient μ of the contact, ≥ 0.
+    #[arg(long, default_value_t = 0.1)]
+    friction: f64,
+}
+
+/// Run `shpb-study bench`; returns the exit code (0 ok, 1 the run failed, 2 bad input).
+pub fn run(args: &BenchArgs) -> i32 {
+    if !(args.warmup_time.is_finite() && args.warmup_time >= 0.0) {
+        eprintln!("error: --warmup-time = {} must be finite and >= 0 s", args.warmup_time);
+        return EXIT_BAD_INPUT;
+    }
+    let mut case = Case::default();
+    case.name = "bench".into();
+    case.specimen.mesh = args.mesh.clone();
+    case.grid.preset = args.grid.clone();
+    case.material.plasticity = !args.elastic;
+    case.contact.friction = args.friction;
+    let model = specimen_mesh(&case.specimen.mesh, case.specimen.diameter, case.specimen.height)
+        .map_err(|e| e.to_string())
+        .and_then(|mesh| ShpbModel::new(&case, &mesh).map_err(|e| e.to_string()));
+    let mut model = match model {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = args.threads {
+        pool = pool.num_threads(n as usize);
+    }
+    let pool = match pool.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start the thread pool: {e}");
+            return EXIT_FAILED;
+        }
+    };
+    pool.install(|| bench(args, &case, &mut model))
+}
+
+/// Warm up, time, report.
+fn bench(args: &BenchArgs, case: &Case, model: &mut ShpbModel) -> i32 {
+    let n = model.solver.particles.len();
+    println!("threads: {}", rayon::current_num_threads());
+    println!(
+        "material points: {n} (mesh {}, grid {}, {}, friction {}, timed dt = {:.4e} s)",
+        args.mesh,
+        args.grid,
+        if args.elastic { "elastic" } else { "J2 plasticity" },
+        args.friction,
+        model.solver.dt
+    );
+    let clock = Instant::now();
+    let (dt, dt_auto) = (model.solver.dt, case.time.safety * model.stable_dt.limit());
+    model.solver.dt = dt_auto;
+    let warmup = (args.warmup_time / dt_auto).ceil() as u32;
+    if let Err(e) = advance(model, warmup) {
+        eprintln!("error: warm-up step failed: {e}");
+        return EXIT_FAILED;
+    }
+    model.solver.dt = dt;
+    println!(
+        "warm-up: {warmup} steps of dt = {dt_auto:.3e} s to t = {:.3e} s in {:.1} s; contact pairs: s_t {}, s_i {}",
+        model.solver.time,
+        clock.elapsed().as_secs_f64(),
+        pairs(model, TRANSMISSION),
+        pairs(model, INCIDENT)
+    );
+    let alpha0: Vec<f64> = model.solver.particles.state.iter().map(|s| s.alpha).collect();
+    model.solver.timers = PhaseTimes::default();
+    let clock = Instant::now();
+    if let Err(e) = advance(model, args.steps) {
+        eprintln!("error: timed step failed: {e}");
+        return EXIT_FAILED;
+    }
+    let wall = clock.elapsed();
+    let yielding =
+        model.solver.particles.state.iter().zip(&alpha0).filter(|(s, a)| s.alpha > **a).count();
+    println!(
+        "timed: {} steps in {:.3} s; points yielding during them: {yielding} of {n}",
+        args.steps,
+        wall.as_secs_f64()
+    );
+    print_phases(&model.solver.timers);
+    let material = match case.material.build() {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    println!(
+        "stress update cost: elastic step {:.0} ns/call, plastic step {:.0} ns/call",
+        stress_update_cost_ns(material.as_ref(), false, PROBE_CALLS),
+        stress_update_cost_ns(material.as_ref(), true, PROBE_CALLS)
+    );
+    let throughput = n as f64 * f64::from(args.steps) / wall.as_secs_f64();
+    println!("throughput: {throughput:.0} particle-steps/s");
+    EXIT_OK
+}
+
+/// Take `steps` solver steps.
+fn advance(model: &mut ShpbModel, steps: u32) -> Result<(), shpb_study::mpm::Unstable> {
+    (0..steps).try_for_each(|_| model.solver.step())
+}
+
+/// Points in contact with plane `k`.
+fn pairs(model: &ShpbModel, k: usize) -> usize {
+    model.solver.contact.as_ref().map_or(0, |c| c.active_pairs(k))
+}
+
+/// The phase table: name, ms, % of the phase total.
+fn print_phases(t: &PhaseTimes) {
+    let phases: [(&str, Duration); 5] = [
+        ("contact", t.contact),
+        ("particle_to_grid", t.particle_to_grid),
+        ("grid_update", t.grid_update),
+        ("grid_to_particle", t.grid_to_particle),
+        ("stress_update", t.stress_update),
+    ];
+    let total: f64 =
+        phases.iter().map(|(_, d)| d.as_secs_f64()).sum::<f64>().max(f64::MIN_POSITIVE);
+    println!("{:<18} {:>10} {:>8}", "phase", "time_ms", "share_%");
+    for (name, d) in phases {
+        let s = d.as_secs_f64();
+        println!("{name:<18} {:>10.1} {:>8.1}", s * 1e3, 100.0 * s / total);
+    }
+}
