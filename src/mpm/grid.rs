@@ -120,20 +120,23 @@ impl Grid {
     #[inline]
     pub fn stencil(&self, x: &Vector3<f64>) -> Stencil {
         let mut base = [0usize; 3];
-        let mut frac = [0.0; 3];
+        let mut w = [[0.0; 2]; 3];
         for d in 0..3 {
-            let s = x[d] * self.inv_spacing[d];
-            let c = s.floor();
-            base[d] = (c as i64 - self.lo[d]) as usize;
-            frac[d] = s - c;
+            // Lattice coordinate relative to the block, >= 0 inside it, so truncation is the
+            // floor (no libm call).
+            let s = x[d] * self.inv_spacing[d] - self.lo[d] as f64;
+            let c = s as usize;
+            let frac = s - c as f64;
+            base[d] = c;
+            w[d] = [1.0 - frac, frac];
         }
         let [_, ny, nz] = self.dims;
+        let first = (base[0] * ny + base[1]) * nz + base[2];
         let mut st = Stencil { nodes: [0; 8], weights: [0.0; 8] };
         for n in 0..8 {
             let (di, dj, dk) = (n >> 2, (n >> 1) & 1, n & 1);
-            st.nodes[n] = ((base[0] + di) * ny + base[1] + dj) * nz + base[2] + dk;
-            let w = |d: usize, o: usize| if o == 1 { frac[d] } else { 1.0 - frac[d] };
-            st.weights[n] = w(0, di) * w(1, dj) * w(2, dk);
+            st.nodes[n] = first + (di * ny + dj) * nz + dk;
+            st.weights[n] = w[0][di] * w[1][dj] * w[2][dk];
         }
         st
     }
