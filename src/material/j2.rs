@@ -1,8 +1,9 @@
 //! Finite-strain J2 plasticity (Eq. 9–13) as a 3D [`Material`]: spectral decomposition of the
 //! trial elastic left Cauchy–Green tensor and the principal-space return of [`PrincipalLaw`].
 
+use super::eigen3::symmetric_eigen3;
 use super::{ElasticLaw, Material, MaterialError, NeoHooke, PointState, PrincipalLaw};
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 /// Finite J2 plasticity with the multiplicative split `F = F_e F_p`, an elastic law of
 /// [`ElasticLaw`] (Neo-Hooke of Eq. 12 by default), the von Mises yield function (Eq. 9), the
@@ -52,14 +53,12 @@ impl Material for J2Plasticity {
             state.be = b_trial;
             return Ok(tau);
         }
-        let eigen = SymmetricEigen::new(b_trial);
-        let bv = eigen.eigenvalues;
+        let (bv, v) = symmetric_eigen3(&b_trial);
         if !(bv.min() > 0.0 && bv.max().is_finite()) {
             return Err(MaterialError::Inadmissible { det: bv.product() });
         }
         let eps_trial = [0.5 * bv[0].ln(), 0.5 * bv[1].ln(), 0.5 * bv[2].ln()];
         let out = self.law.update(&eps_trial, state.alpha)?;
-        let v = &eigen.eigenvectors;
         let b_e = Vector3::from_fn(|i, _| (2.0 * out.eps[i]).exp());
         state.be = v * Matrix3::from_diagonal(&b_e) * v.transpose();
         state.alpha = out.alpha;

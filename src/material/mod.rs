@@ -11,6 +11,7 @@
 //! - [`NeoHooke`]: plain Neo-Hooke elasticity (Eq. 12).
 
 mod bench;
+mod eigen3;
 mod hardening;
 mod j2;
 mod neo_hooke;

@@ -1,0 +1,120 @@
+//! Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations: the spectral
+//! decomposition of the trial `b_e` in [`super::J2Plasticity`], about twice as fast as the
+//! general tridiagonal QR for this size, and accurate to round-off also for (nearly) repeated
+//! eigenvalues, where only the isotropic functions of the matrix are well defined.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// Upper bound on Jacobi sweeps (convergence is quadratic; 3–5 sweeps reach round-off).
+const MAX_SWEEPS: usize = 24;
+
+/// Eigenvalues `λ` and orthonormal eigenvectors `V` (columns) of the symmetric matrix `a`
+/// (its upper triangle is used), so that `a = V diag(λ) Vᵀ` to round-off. Non-finite input gives
+/// non-finite eigenvalues.
+pub fn symmetric_eigen3(a: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+    if !a.iter().all(|x| x.is_finite()) {
+        return (Vector3::repeat(f64::NAN), Matrix3::identity());
+    }
+    let mut m = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in i..3 {
+            m[i][j] = a[(i, j)];
+            m[j][i] = a[(i, j)];
+        }
+    }
+    let mut v = Matrix3::identity();
+    for _ in 0..MAX_SWEEPS {
+        let off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
+        let diag = m[0][0] * m[0][0] + m[1][1] * m[1][1] + m[2][2] * m[2][2];
+        // Off-diagonal mass below round-off of the diagonal.
+        if off <= 1e-36 * diag {
+            break;
+        }
+        for (p, q, r) in [(0, 1, 2), (0, 2, 1), (1, 2, 0)] {
+            rotate(&mut m, &mut v, p, q, r);
+        }
+    }
+    (Vector3::new(m[0][0], m[1][1], m[2][2]), v)
+}
+
+/// One Jacobi rotation in the (p, q) plane that zeroes `m[p][q]` (r is the third index):
+/// `m ← Jᵀ m J`, `V ← V J`.
+#[inline]
+fn rotate(m: &mut [[f64; 3]; 3], v: &mut Matrix3<f64>, p: usize, q: usize, r: usize) {
+    let apq = m[p][q];
+    if apq == 0.0 {
+        return;
+    }
+    let theta = (m[q][q] - m[p][p]) / (2.0 * apq);
+    // t = tan of the rotation angle, the smaller root of t² + 2θt − 1 = 0.
+    let t = if theta.abs() > 1e150 {
+        0.5 / theta
+    } else {
+        theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+    };
+    let c = 1.0 / (t * t + 1.0).sqrt();
+    let s = t * c;
+    m[p][p] -= t * apq;
+    m[q][q] += t * apq;
+    m[p][q] = 0.0;
+    m[q][p] = 0.0;
+    let (arp, arq) = (m[r][p], m[r][q]);
+    m[r][p] = c * arp - s * arq;
+    m[p][r] = m[r][p];
+    m[r][q] = s * arp + c * arq;
+    m[q][r] = m[r][q];
+    for k in 0..3 {
+        let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+        v[(k, p)] = c * vkp - s * vkq;
+        v[(k, q)] = s * vkp + c * vkq;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    /// `R diag(λ) Rᵀ` for a rotation about `axis` by `angle`.
+    fn rotated(lambda: [f64; 3], axis: Vector3<f64>, angle: f64) -> (Matrix3<f64>, Matrix3<f64>) {
+        let r = *Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle).matrix();
+        (r * Matrix3::from_diagonal(&Vector3::from(lambda)) * r.transpose(), r)
+    }
+
+    #[test]
+    fn recovers_known_spectra_including_repeated_ones() {
+        let cases = [
+            [1.3, 0.7, 0.2],
+            [1.0, 1.0, 0.5],               // repeated pair (uniaxial compression)
+            [1.0 + 1e-9, 1.0, 1.0 - 1e-9], // nearly triple
+            [2.0, 2.0, 2.0],
+            [1e-3, 1.0, 1e3],
+        ];
+        for lambda in cases {
+            for (axis, angle) in [(Vector3::new(1.0, 2.0, 3.0), 0.7), (Vector3::y(), 1.2)] {
+                let (a, _) = rotated(lambda, axis, angle);
+                let (ev, v) = symmetric_eigen3(&a);
+                let scale = a.norm();
+                let back = v * Matrix3::from_diagonal(&ev) * v.transpose();
+                assert!((back - a).norm() < 1e-14 * scale, "reconstruction {lambda:?}");
+                assert!((v.transpose() * v - Matrix3::identity()).norm() < 1e-14, "orthonormal");
+                let mut got = [ev[0], ev[1], ev[2]];
+                got.sort_by(f64::total_cmp);
+                let mut want = lambda;
+                want.sort_by(f64::total_cmp);
+                for k in 0..3 {
+                    assert!((got[k] - want[k]).abs() < 1e-14 * scale, "eigenvalue {lambda:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_input_gives_non_finite_eigenvalues() {
+        let mut a = Matrix3::identity();
+        a[(0, 1)] = f64::NAN;
+        a[(1, 0)] = f64::NAN;
+        let (ev, _) = symmetric_eigen3(&a);
+        assert!(!ev.iter().all(|x| x.is_finite()));
+    }
+}
