@@ -86,16 +86,27 @@ impl Particles {
         self.v.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * v.norm_squared()).sum()
     }
 
-    /// Axis-aligned box around every domain corner, `[min, max]`, m.
+    /// Axis-aligned box around every domain corner, `[min, max]`, m; NaN if a corner is NaN.
+    /// A parallel min/max reduction: exact, so independent of the split.
     pub fn corner_bounds(&self) -> [Vector3<f64>; 2] {
-        let mut lo = Vector3::repeat(f64::INFINITY);
-        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for p in 0..self.len() {
-            for c in self.corners(p) {
-                lo = lo.inf(&c);
-                hi = hi.sup(&c);
-            }
-        }
-        [lo, hi]
+        use rayon::prelude::*;
+        let empty = || [Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)];
+        let merge = |[lo_a, hi_a]: [Vector3<f64>; 2], [lo_b, hi_b]: [Vector3<f64>; 2]| {
+            [lo_a.zip_map(&lo_b, nan_min), hi_a.zip_map(&hi_b, |a, b| -nan_min(-a, -b))]
+        };
+        (0..self.len())
+            .into_par_iter()
+            .map(|p| self.corners(p).iter().fold(empty(), |acc, c| merge(acc, [*c, *c])))
+            .reduce(empty, merge)
+    }
+}
+
+/// The smaller of `a` and `b`, NaN if either is NaN.
+#[inline]
+fn nan_min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
     }
 }

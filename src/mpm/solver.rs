@@ -183,38 +183,40 @@ impl Solver {
         Ok(())
     }
 
-    /// External force per point: body force plus penalty contact (section 2.1).
+    /// External force per point: body force plus penalty contact (section 2.1). One parallel
+    /// pass computes the pair forces, the point's total and its deepest penetration; the
+    /// deepest point overall comes from an order-independent max-reduce (ties: lowest index).
     fn contact_forces(&mut self) -> Result<(), Unstable> {
         let (p, g, time) = (&mut self.particles, self.body_force, self.time);
-        p.external_force.par_iter_mut().zip(&p.mass).for_each(|(f, m)| *f = g * *m);
-        let Some(c) = &mut self.contact else { return Ok(()) };
-        let np = c.planes.len();
+        let Some(c) = &mut self.contact else {
+            p.external_force.par_iter_mut().zip(&p.mass).for_each(|(f, m)| *f = g * *m);
+            return Ok(());
+        };
+        let np = c.planes.len().max(1);
         let (law, planes) = (c.law, &c.planes);
-        c.pair_forces.par_chunks_mut(np).zip(c.attachments.par_chunks_mut(np)).zip(&p.x).for_each(
-            |((forces, attach), x)| {
-                for k in 0..np {
-                    forces[k] = law.force(&planes[k], time, x, &mut attach[k]);
+        let deepest = p
+            .external_force
+            .par_iter_mut()
+            .zip(&p.mass)
+            .zip(&p.x)
+            .zip(c.pair_forces.par_chunks_mut(np))
+            .zip(c.attachments.par_chunks_mut(np))
+            .enumerate()
+            .map(|(i, ((((fext, m), x), forces), attach))| {
+                *fext = g * *m;
+                let mut depth = f64::NEG_INFINITY;
+                for (k, plane) in planes.iter().enumerate() {
+                    forces[k] = law.force(plane, time, x, &mut attach[k]);
+                    *fext += forces[k];
+                    depth = depth.max(-plane.gap(x, time));
                 }
-            },
-        );
-        for (i, forces) in c.pair_forces.chunks(np).enumerate() {
-            p.external_force[i] += forces.iter().sum::<Vector3<f64>>();
-        }
-        let deepest =
-            p.x.iter()
-                .enumerate()
-                .flat_map(|(i, x)| planes.iter().map(move |pl| (i, -pl.gap(x, time))));
-        if let Some((particle, depth)) = deepest.fold(None, |acc: Option<(usize, f64)>, (i, d)| {
-            if acc.is_none_or(|(_, best)| d > best) {
-                Some((i, d))
-            } else {
-                acc
-            }
-        }) {
-            if depth > c.max_penetration {
-                let bound = c.max_penetration;
-                return Err(Unstable::Penetration { particle, depth, bound, time });
-            }
+                (i, depth)
+            })
+            .reduce(|| (usize::MAX, f64::NEG_INFINITY), deeper);
+        let (particle, depth) = deepest;
+        if depth > c.max_penetration {
+            let bound = c.max_penetration;
+            return Err(Unstable::Penetration { particle, depth, bound, time });
         }
         Ok(())
     }
@@ -321,6 +323,16 @@ impl Solver {
             let tau = p.stress[i] * p.f[i].determinant();
             p.stress_v0_piola[i] = kirchhoff_to_v0_piola(&tau, &p.f[i], p.domain[i].volume);
         }
+    }
+}
+
+/// The deeper of two (point, penetration depth) pairs; the lower index on a tie, so the
+/// parallel reduction does not depend on how the points were split.
+fn deeper(a: (usize, f64), b: (usize, f64)) -> (usize, f64) {
+    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+        b
+    } else {
+        a
     }
 }
 
