@@ -125,9 +125,10 @@ impl Grid {
             // Lattice coordinate relative to the block, >= 0 inside it, so truncation is the
             // floor (no libm call).
             let s = x[d] * self.inv_spacing[d] - self.lo[d] as f64;
-            let c = s as usize;
+            // (via i64: one conversion instruction, where f64 -> usize needs a branchy sequence)
+            let c = s as i64;
             let frac = s - c as f64;
-            base[d] = c;
+            base[d] = c as usize;
             w[d] = [1.0 - frac, frac];
         }
         let [_, ny, nz] = self.dims;

@@ -86,27 +86,34 @@ impl Particles {
         self.v.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * v.norm_squared()).sum()
     }
 
-    /// Axis-aligned box around every domain corner, `[min, max]`, m; NaN if a corner is NaN.
-    /// A parallel min/max reduction: exact, so independent of the split.
+    /// Axis-aligned box around every domain corner, `[min, max]`, m; NaN if a point's position
+    /// or deformation is not finite. A parallel min/max reduction: exact, so independent of
+    /// the split.
     pub fn corner_bounds(&self) -> [Vector3<f64>; 2] {
         use rayon::prelude::*;
-        let empty = || [Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)];
-        let merge = |[lo_a, hi_a]: [Vector3<f64>; 2], [lo_b, hi_b]: [Vector3<f64>; 2]| {
-            [lo_a.zip_map(&lo_b, nan_min), hi_a.zip_map(&hi_b, |a, b| -nan_min(-a, -b))]
-        };
-        (0..self.len())
+        let (lo, hi, finite) = (0..self.len())
             .into_par_iter()
-            .map(|p| self.corners(p).iter().fold(empty(), |acc, c| merge(acc, [*c, *c])))
-            .reduce(empty, merge)
-    }
-}
-
-/// The smaller of `a` and `b`, NaN if either is NaN.
-#[inline]
-fn nan_min(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.min(b)
+            .map(|p| {
+                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for c in self.corners(p) {
+                    for d in 0..3 {
+                        lo[d] = lo[d].min(c[d]);
+                        hi[d] = hi[d].max(c[d]);
+                    }
+                }
+                // A non-finite entry makes the sum non-finite (min/max would skip a NaN).
+                (lo, hi, (self.x[p].sum() + self.f[p].sum()).is_finite())
+            })
+            .reduce(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3], true),
+                |a, b| {
+                    let lo = [0, 1, 2].map(|d| a.0[d].min(b.0[d]));
+                    (lo, [0, 1, 2].map(|d| a.1[d].max(b.1[d])), a.2 && b.2)
+                },
+            );
+        if !finite {
+            return [Vector3::repeat(f64::NAN); 2];
+        }
+        [Vector3::from(lo), Vector3::from(hi)]
     }
 }
