@@ -5,6 +5,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// Converged when the squared off-diagonal entries sum to this fraction of the squared
+/// diagonal: off-diagonal entries below 1e-18 of the eigenvalues, under their round-off.
+const OFF_TOLERANCE: f64 = 1e-36;
 /// Upper bound on Jacobi sweeps (convergence is quadratic; 3–5 sweeps reach round-off).
 const MAX_SWEEPS: usize = 24;
 
@@ -27,11 +30,16 @@ pub fn symmetric_eigen3(a: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
         let off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
         let diag = m[0][0] * m[0][0] + m[1][1] * m[1][1] + m[2][2] * m[2][2];
         // Off-diagonal mass below round-off of the diagonal.
-        if off <= 1e-36 * diag {
+        if off <= OFF_TOLERANCE * diag {
             break;
         }
+        // Rotate only where the entry matters: skipping entries already below round-off
+        // saves the last sweep's square roots and divisions (quadratic convergence).
+        let negligible = OFF_TOLERANCE / 3.0 * diag;
         for (p, q, r) in [(0, 1, 2), (0, 2, 1), (1, 2, 0)] {
-            rotate(&mut m, &mut v, p, q, r);
+            if m[p][q] * m[p][q] > negligible {
+                rotate(&mut m, &mut v, p, q, r);
+            }
         }
     }
     (Vector3::new(m[0][0], m[1][1], m[2][2]), v)
@@ -42,9 +50,6 @@ pub fn symmetric_eigen3(a: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
 #[inline]
 fn rotate(m: &mut [[f64; 3]; 3], v: &mut Matrix3<f64>, p: usize, q: usize, r: usize) {
     let apq = m[p][q];
-    if apq == 0.0 {
-        return;
-    }
     let theta = (m[q][q] - m[p][p]) / (2.0 * apq);
     // t = tan of the rotation angle, the smaller root of t² + 2θt − 1 = 0.
     let t = if theta.abs() > 1e150 {
