@@ -66,8 +66,7 @@ pub fn run(args: &BenchArgs) -> i32 {
         eprintln!("error: --warmup-time = {} must be finite and >= 0 s", args.warmup_time);
         return EXIT_BAD_INPUT;
     }
-    let mut case = Case::default();
-    case.name = "bench".into();
+    let mut case = Case { name: "bench".into(), ..Case::default() };
     case.specimen.mesh = args.mesh.clone();
     case.grid.preset = args.grid.clone();
     case.material.plasticity = !args.elastic;
