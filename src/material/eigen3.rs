@@ -6,8 +6,9 @@
 use nalgebra::{Matrix3, Vector3};
 
 /// Converged when the squared off-diagonal entries sum to this fraction of the squared
-/// diagonal: off-diagonal entries below 1e-18 of the eigenvalues, under their round-off.
-const OFF_TOLERANCE: f64 = 1e-36;
+/// diagonal: off-diagonal entries at 1e-16 of the eigenvalues, their round-off. An entry `e`
+/// left over perturbs the reconstruction `V f(λ) Vᵀ` by about `e f'`, i.e. by round-off.
+const OFF_TOLERANCE: f64 = 1e-32;
 /// Upper bound on Jacobi sweeps (convergence is quadratic; 3–5 sweeps reach round-off).
 const MAX_SWEEPS: usize = 24;
 
@@ -50,13 +51,11 @@ pub fn symmetric_eigen3(a: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
 #[inline]
 fn rotate(m: &mut [[f64; 3]; 3], v: &mut Matrix3<f64>, p: usize, q: usize, r: usize) {
     let apq = m[p][q];
-    let theta = (m[q][q] - m[p][p]) / (2.0 * apq);
-    // t = tan of the rotation angle, the smaller root of t² + 2θt − 1 = 0.
-    let t = if theta.abs() > 1e150 {
-        0.5 / theta
-    } else {
-        theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
-    };
+    let d = m[q][q] - m[p][p];
+    // t = tan of the rotation angle, the smaller root of t² + (d / apq) t − 1 = 0, in the
+    // form with one square root and one division (entries are O(1) here, far from overflow).
+    let h = (d * d + 4.0 * apq * apq).sqrt();
+    let t = 2.0 * apq / if d >= 0.0 { d + h } else { d - h };
     let c = 1.0 / (t * t + 1.0).sqrt();
     let s = t * c;
     m[p][p] -= t * apq;
