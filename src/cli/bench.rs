@@ -146,11 +146,15 @@ fn bench(args: &BenchArgs, case: &Case, model: &mut ShpbModel) -> i32 {
             return EXIT_BAD_INPUT;
         }
     };
-    println!(
-        "stress update cost: elastic step {:.0} ns/call, plastic step {:.0} ns/call",
-        stress_update_cost_ns(material.as_ref(), false, PROBE_CALLS),
-        stress_update_cost_ns(material.as_ref(), true, PROBE_CALLS)
-    );
+    let elastic_ns = stress_update_cost_ns(material.as_ref(), false, PROBE_CALLS);
+    if args.elastic {
+        println!("stress update cost: elastic step {elastic_ns:.0} ns/call (no plastic steps: --elastic)");
+    } else {
+        let plastic_ns = stress_update_cost_ns(material.as_ref(), true, PROBE_CALLS);
+        println!(
+            "stress update cost: elastic step {elastic_ns:.0} ns/call, plastic step {plastic_ns:.0} ns/call"
+        );
+    }
     let throughput = n as f64 * f64::from(args.steps) / wall.as_secs_f64();
     println!("throughput: {throughput:.0} particle-steps/s");
     EXIT_OK
