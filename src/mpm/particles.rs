@@ -86,16 +86,34 @@ impl Particles {
         self.v.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * v.norm_squared()).sum()
     }
 
-    /// Axis-aligned box around every domain corner, `[min, max]`, m.
+    /// Axis-aligned box around every domain corner, `[min, max]`, m; NaN if a point's position
+    /// or deformation is not finite. A parallel min/max reduction: exact, so independent of
+    /// the split.
     pub fn corner_bounds(&self) -> [Vector3<f64>; 2] {
-        let mut lo = Vector3::repeat(f64::INFINITY);
-        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        for p in 0..self.len() {
-            for c in self.corners(p) {
-                lo = lo.inf(&c);
-                hi = hi.sup(&c);
-            }
+        use rayon::prelude::*;
+        let (lo, hi, finite) = (0..self.len())
+            .into_par_iter()
+            .map(|p| {
+                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for c in self.corners(p) {
+                    for d in 0..3 {
+                        lo[d] = lo[d].min(c[d]);
+                        hi[d] = hi[d].max(c[d]);
+                    }
+                }
+                // A non-finite entry makes the sum non-finite (min/max would skip a NaN).
+                (lo, hi, (self.x[p].sum() + self.f[p].sum()).is_finite())
+            })
+            .reduce(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3], true),
+                |a, b| {
+                    let lo = [0, 1, 2].map(|d| a.0[d].min(b.0[d]));
+                    (lo, [0, 1, 2].map(|d| a.1[d].max(b.1[d])), a.2 && b.2)
+                },
+            );
+        if !finite {
+            return [Vector3::repeat(f64::NAN); 2];
         }
-        [lo, hi]
+        [Vector3::from(lo), Vector3::from(hi)]
     }
 }
