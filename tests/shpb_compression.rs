@@ -5,6 +5,7 @@
 use nalgebra::Matrix3;
 use shpb_study::material::uniaxial_curve;
 use shpb_study::mesh::specimen_mesh;
+use shpb_study::mpm::ContactPoints;
 use shpb_study::shpb::case::AutoOr;
 use shpb_study::shpb::model::{self, ShpbModel};
 use shpb_study::shpb::{Case, HistoryRow};
@@ -47,13 +48,26 @@ fn window_mean(w: &[&(HistoryRow, Matrix3<f64>, f64)]) -> (HistoryRow, Matrix3<f
     (row, f, w.iter().map(|s| s.2).sum::<f64>() / n)
 }
 
-#[test]
-fn frictionless_compression_follows_the_homogeneous_j2_solution() {
-    // B3 (2700 points) on G3: the deficit of the mean stress below the homogeneous solution is a
-    // particle-discretisation effect that shrinks with refinement (measured worst: B1 3.1 %,
-    // B3 1.4 %; it does not depend on the grid or the loading rate).
+/// Worst relative deviations over the plastic part of a frictionless run.
+struct Deviations {
+    /// |f_a / σA0 − 1|
+    f_a: f64,
+    /// |f_i / (σV/H) − 1|, the discrete equilibrium with the planes H apart
+    f_i_volume: f64,
+    /// |f_i / σA − 1|, with A the cross-section of the homogeneous solution
+    f_i_area: f64,
+    /// |f_i − f_t| / f_i
+    equilibrium: f64,
+    /// lateral stretch against the homogeneous solution, relative to its change
+    lateral: f64,
+}
+
+/// Frictionless compression of `mesh` on G3 for 70 µs with contact on `points`, compared with
+/// the homogeneous uniaxial-stress J2 solution at the specimen's mean axial stretch.
+fn frictionless_deviations(mesh: &str, points: ContactPoints) -> Deviations {
     let mut case = small_case(0.0, 70e-6);
-    case.specimen.mesh = "B3".into();
+    case.specimen.mesh = mesh.into();
+    case.contact.points = points;
     let mut m = build(&case);
     // Sample (row, mean F, current volume) every 0.5 µs.
     let mut samples: Vec<(HistoryRow, Matrix3<f64>, f64)> = Vec::new();
@@ -67,42 +81,61 @@ fn frictionless_compression_follows_the_homogeneous_j2_solution() {
     })
     .expect("stable run");
     let law = case.material.principal_law().expect("law");
-    // Compare once the specimen flows plastically (axial strain > 4 %), many elastic wave
-    // transits (≈ 0.8 µs each) after first contact.
-    // Elastic stress waves ring on top of the flow stress at this loading rate (period ≈ 2H/c_p
-    // ≈ 1.5 µs); compare means over 4 µs windows, which span several periods.
+    // Compare once the specimen flows plastically (axial strain > 3 %). Elastic stress waves
+    // ring on top of the flow stress at this loading rate (period ≈ 2H/c_p ≈ 1.5 µs); compare
+    // means over 4 µs windows, which span several periods.
     let plastic: Vec<_> = samples.iter().filter(|(_, f, _)| 1.0 - f[(1, 1)] > 0.03).collect();
     let windows: Vec<(HistoryRow, Matrix3<f64>, f64)> =
         plastic.chunks_exact(8).map(window_mean).collect();
     assert!(windows.len() >= 4, "only {} plastic windows", windows.len());
-    let (mut worst_a, mut worst_i, mut worst_eq, mut worst_lat) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    let mut overshoot = 0.0;
+    let mut d =
+        Deviations { f_a: 0.0, f_i_volume: 0.0, f_i_area: 0.0, equilibrium: 0.0, lateral: 0.0 };
+    let rel = |value: f64, expected: f64| (value - expected).abs() / expected.abs();
     for (row, f, volume) in &windows {
-        // σ from the uniaxial-stress J2 solution at the specimen's mean axial stretch.
         let point = uniaxial_curve(&law, &[1.0 - f[(1, 1)]]).expect("driver")[0];
         let sigma = point.stress_true_pa;
-        let f_a_expected = sigma * m.area0;
-        // The contact acts on the material points, half an element inside the faces, so the
-        // discrete equilibrium (virtual work with a linear test field, exact for CPDI) gives
-        // f = Σ σ v / H with H the distance of the planes: f_i = σ V / H rather than σ A.
-        let f_i_expected = sigma * volume / row.height_m;
-        overshoot = f_i_expected / (sigma * m.area0 * point.lateral_stretch.powi(2));
         let lateral = 0.5 * (f[(0, 0)] + f[(2, 2)]);
-        worst_a = worst_a.max((row.f_a_n - f_a_expected).abs() / f_a_expected);
-        worst_i = worst_i.max((row.f_i_n - f_i_expected).abs() / f_i_expected);
-        worst_eq = worst_eq.max((row.f_i_n - row.f_t_n).abs() / row.f_i_n);
-        worst_lat =
-            worst_lat.max((lateral - point.lateral_stretch).abs() / (point.lateral_stretch - 1.0));
+        d.f_a = d.f_a.max(rel(row.f_a_n, sigma * m.area0));
+        d.f_i_volume = d.f_i_volume.max(rel(row.f_i_n, sigma * volume / row.height_m));
+        d.f_i_area =
+            d.f_i_area.max(rel(row.f_i_n, sigma * m.area0 * point.lateral_stretch.powi(2)));
+        d.equilibrium = d.equilibrium.max(rel(row.f_t_n, row.f_i_n));
+        d.lateral = d.lateral.max(rel(lateral - 1.0, point.lateral_stretch - 1.0));
     }
     eprintln!(
-        "frictionless: worst |f_a/σA0 - 1| = {worst_a:.4}, |f_i/(σV/H) - 1| = {worst_i:.4}, \
-         |f_i - f_t|/f_i = {worst_eq:.4}, lateral stretch {worst_lat:.4}; σV/H over σA at the end: {overshoot:.4}"
+        "frictionless {mesh} {points:?}: |f_a/σA0 - 1| = {:.4}, |f_i/(σV/H) - 1| = {:.4}, \
+         |f_i/σA - 1| = {:.4}, |f_i - f_t|/f_i = {:.4}, lateral stretch {:.4}",
+        d.f_a, d.f_i_volume, d.f_i_area, d.equilibrium, d.lateral
     );
-    // 2 %: see the mesh note above; f_i and f_t agree far better (0.1 % measured).
-    assert!(worst_a < 0.02, "f_a deviates {worst_a}");
-    assert!(worst_i < 0.02, "f_i deviates {worst_i}");
-    assert!(worst_eq < 0.02, "f_i and f_t differ by {worst_eq}");
-    assert!(worst_lat < 0.05, "lateral stretch deviates {worst_lat}");
+    d
+}
+
+#[test]
+fn frictionless_compression_follows_the_homogeneous_j2_solution() {
+    // Contact on the material points (the paper). B3 (2700 points) on G3: the deficit of the
+    // mean stress below the homogeneous solution is a particle-discretisation effect that
+    // shrinks with refinement (measured worst: B1 3.1 %, B3 1.4 %; it does not depend on the
+    // grid or the loading rate). The points in contact sit half an element inside the faces,
+    // so the discrete equilibrium (virtual work with a linear test field, exact for CPDI)
+    // gives f = Σ σ v / H with H the distance of the planes: f_i = σ V / H, not σ A.
+    let d = frictionless_deviations("B3", ContactPoints::MaterialPoints);
+    assert!(d.f_a < 0.02, "f_a deviates {}", d.f_a);
+    assert!(d.f_i_volume < 0.02, "f_i deviates {}", d.f_i_volume);
+    assert!(d.f_i_area > 0.04, "f_i unexpectedly equals σA ({})", d.f_i_area);
+    assert!(d.equilibrium < 0.02, "f_i and f_t differ by {}", d.equilibrium);
+    assert!(d.lateral < 0.05, "lateral stretch deviates {}", d.lateral);
+}
+
+#[test]
+fn corner_contact_gives_f_i_equal_to_sigma_times_area() {
+    // Contact on the CPDI corners: the planes act on the specimen's faces, so V / H = A and
+    // f_i = σ A of the homogeneous solution, and the end layers are loaded at the faces, so
+    // even B1 on G3 meets 1 % (measured: f_a 0.05 %, f_i 0.3 %, f_i − f_t 0.4 %).
+    let d = frictionless_deviations("B1", ContactPoints::Corners);
+    assert!(d.f_a < 0.01, "f_a deviates {}", d.f_a);
+    assert!(d.f_i_area < 0.01, "f_i deviates from σA by {}", d.f_i_area);
+    assert!(d.equilibrium < 0.01, "f_i and f_t differ by {}", d.equilibrium);
+    assert!(d.lateral < 0.05, "lateral stretch deviates {}", d.lateral);
 }
 
 /// Run `case` to the end; return the history rows of the last `window` seconds and the model.

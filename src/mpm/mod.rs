@@ -17,4 +17,4 @@ pub use contact::{PenaltyLaw, RigidPlane};
 pub use cpdi::CpdiDomain;
 pub use grid::Grid;
 pub use particles::Particles;
-pub use solver::{Contact, PhaseTimes, Solver, Unstable};
+pub use solver::{Contact, ContactPoints, PhaseTimes, Solver, Unstable};

@@ -28,6 +28,9 @@ pub struct Particles {
     pub state: Vec<PointState>,
     /// External (contact and body) force on each point this step, N.
     pub external_force: Vec<Vector3<f64>>,
+    /// External force on each domain corner this step (corner contact), N; it acts at the
+    /// corner rather than through the point's shape functions.
+    pub corner_force: Vec<[Vector3<f64>; 8]>,
 }
 
 impl Particles {
@@ -50,6 +53,7 @@ impl Particles {
             stress_v0_piola: vec![Matrix3::zeros(); n],
             state: vec![PointState::default(); n],
             external_force: vec![Vector3::zeros(); n],
+            corner_force: vec![[Vector3::zeros(); 8]; n],
             domain,
         })
     }

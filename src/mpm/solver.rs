@@ -61,44 +61,90 @@ pub enum Unstable {
     },
 }
 
+/// Where the rigid planes look for penetration (case key `contact.points`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactPoints {
+    /// The material points (domain centroids), as in the seed paper; the penalty force acts on
+    /// the point and reaches the grid through its CPDI shape functions.
+    #[default]
+    MaterialPoints,
+    /// The 8 CPDI corners of each domain; each corner's force acts at the corner (through the
+    /// grid shape functions there) with a quarter of the point's penalty stiffness, so a
+    /// domain face in contact has the point's stiffness.
+    Corners,
+}
+
 /// Rigid planes with their contact law and per-pair attachment state.
 #[derive(Clone, Debug)]
 pub struct Contact {
     /// The planes.
     pub planes: Vec<RigidPlane>,
-    /// Penalty stiffness and friction.
+    /// Penalty stiffness (per material point) and friction.
     pub law: PenaltyLaw,
+    /// Which points of a domain come into contact.
+    pub points: ContactPoints,
     /// Deepest penetration tolerated before the run is declared unstable, m.
     pub max_penetration: f64,
-    /// Attachment of pair (point p, plane k) at `p * planes.len() + k`, relative to the plane.
+    /// Attachment of pair (point p, plane k, contact point a) at `(p * planes + k) * nc + a`
+    /// (nc = 1 or 8 contact points per material point), relative to the plane.
     attachments: Vec<Option<Vector3<f64>>>,
-    /// Force each plane exerts on each point this step, same layout, N.
+    /// Force each plane exerts on each contact point this step, same layout, N.
     pair_forces: Vec<Vector3<f64>>,
 }
 
 impl Contact {
-    /// Contact of `n_particles` points against `planes`.
-    pub fn new(planes: Vec<RigidPlane>, law: PenaltyLaw, max_penetration: f64, n: usize) -> Self {
-        let pairs = n * planes.len();
+    /// Contact of `n` material points against `planes`.
+    pub fn new(
+        planes: Vec<RigidPlane>,
+        law: PenaltyLaw,
+        points: ContactPoints,
+        max_penetration: f64,
+        n: usize,
+    ) -> Self {
+        let pairs = n * planes.len() * points.per_domain();
         Contact {
             planes,
             law,
+            points,
             max_penetration,
             attachments: vec![None; pairs],
             pair_forces: vec![Vector3::zeros(); pairs],
         }
     }
 
-    /// Force on plane `k` this step (minus the sum of the forces it gives the points), N.
-    pub fn reaction(&self, k: usize) -> Vector3<f64> {
-        let np = self.planes.len();
-        -self.pair_forces.iter().skip(k).step_by(np).sum::<Vector3<f64>>()
+    /// Contact points of one material point's slots: `(plane k, slot range)`.
+    fn slots(&self, k: usize) -> std::ops::Range<usize> {
+        let nc = self.points.per_domain();
+        k * nc..(k + 1) * nc
     }
 
-    /// Number of points in contact with plane `k`.
+    /// Force on plane `k` this step (minus the sum of the forces it gives the points), N.
+    pub fn reaction(&self, k: usize) -> Vector3<f64> {
+        let per_point = self.planes.len() * self.points.per_domain();
+        let range = self.slots(k);
+        -self
+            .pair_forces
+            .chunks(per_point)
+            .map(|c| c[range.clone()].iter().sum::<Vector3<f64>>())
+            .sum::<Vector3<f64>>()
+    }
+
+    /// Number of contact points (material points or corners) in contact with plane `k`.
     pub fn active_pairs(&self, k: usize) -> usize {
-        let np = self.planes.len();
-        self.attachments.iter().skip(k).step_by(np).filter(|a| a.is_some()).count()
+        let per_point = self.planes.len() * self.points.per_domain();
+        let range = self.slots(k);
+        self.attachments.chunks(per_point).map(|c| c[range.clone()].iter().flatten().count()).sum()
+    }
+}
+
+impl ContactPoints {
+    /// Contact points per material point: 1 or 8.
+    pub fn per_domain(self) -> usize {
+        match self {
+            ContactPoints::MaterialPoints => 1,
+            ContactPoints::Corners => 8,
+        }
     }
 }
 
@@ -192,23 +238,40 @@ impl Solver {
             p.external_force.par_iter_mut().zip(&p.mass).for_each(|(f, m)| *f = g * *m);
             return Ok(());
         };
-        let np = c.planes.len().max(1);
-        let (law, planes) = (c.law, &c.planes);
+        let nc = c.points.per_domain();
+        let per_point = (c.planes.len() * nc).max(1);
+        let on_corners = c.points == ContactPoints::Corners;
+        // A corner carries a quarter of the point's stiffness: four corners make a face.
+        let law =
+            PenaltyLaw { penalty: c.law.penalty / if on_corners { 4.0 } else { 1.0 }, ..c.law };
+        let planes = &c.planes;
+        let (x, f, domain, mass) = (&p.x, &p.f, &p.domain, &p.mass);
         let deepest = p
             .external_force
             .par_iter_mut()
-            .zip(&p.mass)
-            .zip(&p.x)
-            .zip(c.pair_forces.par_chunks_mut(np))
-            .zip(c.attachments.par_chunks_mut(np))
+            .zip(p.corner_force.par_iter_mut())
+            .zip(c.pair_forces.par_chunks_mut(per_point))
+            .zip(c.attachments.par_chunks_mut(per_point))
             .enumerate()
-            .map(|(i, ((((fext, m), x), forces), attach))| {
-                *fext = g * *m;
+            .map(|(i, (((fext, f_corner), forces), attach))| {
+                *fext = g * mass[i];
+                let contact_points =
+                    if on_corners { domain[i].offsets.map(|d| x[i] + f[i] * d) } else { [x[i]; 8] };
                 let mut depth = f64::NEG_INFINITY;
                 for (k, plane) in planes.iter().enumerate() {
-                    forces[k] = law.force(plane, time, x, &mut attach[k]);
-                    *fext += forces[k];
-                    depth = depth.max(-plane.gap(x, time));
+                    for a in 0..nc {
+                        let s = k * nc + a;
+                        let xa = &contact_points[a];
+                        forces[s] = law.force(plane, time, xa, &mut attach[s]);
+                        depth = depth.max(-plane.gap(xa, time));
+                    }
+                }
+                if on_corners {
+                    *f_corner = std::array::from_fn(|a| {
+                        (0..planes.len()).map(|k| forces[k * nc + a]).sum()
+                    });
+                } else {
+                    *fext += forces.iter().sum::<Vector3<f64>>();
                 }
                 (i, depth)
             })
@@ -347,11 +410,12 @@ fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matri
 fn scatter_point(p: &Particles, i: usize, grid: &Grid, buf: &mut [Node]) {
     let (m, x, f, dom) = (p.mass[i], p.x[i], p.f[i], &p.domain[i]);
     let (mv, fext, pk) = (p.v[i] * m, p.external_force[i], p.stress_v0_piola[i]);
+    let f_corner = &p.corner_force[i];
     for a in 0..8 {
         let st = grid.stencil(&(x + f * dom.offsets[a]));
         let w = dom.weights[a];
-        let corner =
-            Node { mass: m * w, momentum: mv * w, force: fext * w - pk * dom.gradients[a] };
+        let force = fext * w + f_corner[a] - pk * dom.gradients[a];
+        let corner = Node { mass: m * w, momentum: mv * w, force };
         for n in 0..8 {
             let node = &mut buf[st.nodes[n]];
             let s = st.weights[n];

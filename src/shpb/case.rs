@@ -4,6 +4,7 @@
 //! B5/G4 case with μ = 0.1, v = 10.6476 m/s, 150 µs and dt = 5e-9 s.
 
 use crate::material::MaterialParams;
+use crate::mpm::ContactPoints;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -132,11 +133,18 @@ pub struct ContactSpec {
     pub friction: f64,
     /// Penalty stiffness κ per material point, N/m, or `"auto"` (see `shpb::model`).
     pub penalty: AutoOr<f64>,
+    /// `"material_points"` (the paper: contact of the domain centroids) or `"corners"` (contact
+    /// of the 8 CPDI corners of each domain, so the planes act on the specimen's faces).
+    pub points: ContactPoints,
 }
 
 impl Default for ContactSpec {
     fn default() -> Self {
-        Self { friction: 0.1, penalty: AutoOr::Auto(AutoKeyword::Auto) }
+        Self {
+            friction: 0.1,
+            penalty: AutoOr::Auto(AutoKeyword::Auto),
+            points: ContactPoints::MaterialPoints,
+        }
     }
 }
 

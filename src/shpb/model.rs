@@ -5,7 +5,9 @@
 use super::case::{Case, CaseError};
 use super::summary::HistoryRow;
 use crate::mesh::HexMesh;
-use crate::mpm::{Contact, Grid, Particles, PenaltyLaw, RigidPlane, Solver, Unstable};
+use crate::mpm::{
+    Contact, ContactPoints, Grid, Particles, PenaltyLaw, RigidPlane, Solver, Unstable,
+};
 use nalgebra::{Matrix3, Unit, Vector3};
 
 /// Index of the transmission surface s_t among the contact planes.
@@ -45,7 +47,8 @@ pub enum ModelError {
 pub struct StableTimeStep {
     /// Grid CFL limit `min(dx, dy, dz) / c_p`, with `c_p = sqrt((λ + 2μ)/ρ)`.
     pub grid: f64,
-    /// Penalty limit `2 sqrt(m_min / κ)` of a point on its contact spring.
+    /// Penalty limit `2 sqrt(m_min / κ)` of a point on its contact spring (`2 sqrt(m_min / 2κ)`
+    /// with corner contact: κ/4 on an eighth of the mass).
     pub penalty: f64,
 }
 
@@ -91,9 +94,12 @@ impl ShpbModel {
         let modulus = material.p_wave_modulus();
         let penalty = case.contact.penalty.value().unwrap_or(modulus * size);
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
+        let points = case.contact.points;
+        // A corner spring (κ/4) moves about an eighth of the point's mass.
+        let spring_ratio = if points == ContactPoints::Corners { 2.0 } else { 1.0 };
         let stable_dt = StableTimeStep {
             grid: spacing.min() / (modulus / density).sqrt(),
-            penalty: 2.0 * (m_min / penalty).sqrt(),
+            penalty: 2.0 * (m_min / (spring_ratio * penalty)).sqrt(),
         };
         let dt_target = match case.time.dt.value() {
             Some(dt) if dt > stable_dt.limit() => {
@@ -109,7 +115,7 @@ impl ShpbModel {
         let planes = shpb_planes(lo.y, hi.y, case.loading.velocity);
         let n = particles.len();
         let mut solver = Solver::new(particles, Grid::new(spacing, limits), material, dt);
-        solver.contact = Some(Contact::new(planes, law, size, n));
+        solver.contact = Some(Contact::new(planes, law, points, size, n));
         Ok(ShpbModel { solver, area0: volume0 / height0, height0, stable_dt, n_steps })
     }
 
