@@ -23,16 +23,23 @@ pub fn gauss_points() -> [[f64; 3]; 8] {
     REFERENCE_CORNERS.map(|c| [c[0] * g, c[1] * g, c[2] * g])
 }
 
+/// Trilinear shape functions `Q_a(ξ) = ⅛ (1 + ξ ξ_a)(1 + η η_a)(1 + ζ ζ_a)` and their
+/// reference derivatives `∂Q_a/∂ξ` at reference point `xi`.
+pub fn shape_functions(xi: [f64; 3]) -> ([f64; 8], [Vector3<f64>; 8]) {
+    let mut q = [0.0; 8];
+    let mut dq = [Vector3::zeros(); 8];
+    for (a, c) in REFERENCE_CORNERS.iter().enumerate() {
+        let f = [1.0 + xi[0] * c[0], 1.0 + xi[1] * c[1], 1.0 + xi[2] * c[2]];
+        q[a] = f[0] * f[1] * f[2] / 8.0;
+        dq[a] = Vector3::new(c[0] * f[1] * f[2], f[0] * c[1] * f[2], f[0] * f[1] * c[2]) / 8.0;
+    }
+    (q, dq)
+}
+
 /// The Jacobian ∂x/∂ξ (columns ∂x/∂ξ, ∂x/∂η, ∂x/∂ζ) of the trilinear map at reference point `xi`.
 pub fn jacobian(corners: &[Vector3<f64>; 8], xi: [f64; 3]) -> Matrix3<f64> {
-    let mut jac = Matrix3::zeros();
-    for (x, c) in corners.iter().zip(REFERENCE_CORNERS.iter()) {
-        // dN_a/dξ_k of N_a = ⅛ (1 + ξ ξ_a)(1 + η η_a)(1 + ζ ζ_a)
-        let f = [1.0 + xi[0] * c[0], 1.0 + xi[1] * c[1], 1.0 + xi[2] * c[2]];
-        let dn = Vector3::new(c[0] * f[1] * f[2], f[0] * c[1] * f[2], f[0] * f[1] * c[2]) / 8.0;
-        jac += x * dn.transpose();
-    }
-    jac
+    let (_, dq) = shape_functions(xi);
+    corners.iter().zip(dq.iter()).map(|(x, d)| x * d.transpose()).sum()
 }
 
 /// det J at the 8 Gauss points.

@@ -6,7 +6,8 @@
 //! `x_a = x_p + F (X_a − X_p)` is affine, so afterwards `w_a` stays constant,
 //! `g_a = F⁻ᵀ g_a0` and `v = J v0`.
 
-use nalgebra::{Matrix3, Vector3};
+use crate::mesh::hex;
+use nalgebra::Vector3;
 
 /// Reference-configuration data of one brick particle domain.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,47 +35,16 @@ pub enum DomainError {
     },
 }
 
-/// Reference-cube coordinates (±1) of the 8 corners in VTK_HEXAHEDRON order.
-const CORNER_SIGNS: [[f64; 3]; 8] = [
-    [-1.0, -1.0, -1.0],
-    [1.0, -1.0, -1.0],
-    [1.0, 1.0, -1.0],
-    [-1.0, 1.0, -1.0],
-    [-1.0, -1.0, 1.0],
-    [1.0, -1.0, 1.0],
-    [1.0, 1.0, 1.0],
-    [-1.0, 1.0, 1.0],
-];
-
-/// Trilinear shape functions `Q_a(ξ)` and their ξ-derivatives at a reference point.
-fn shape(xi: [f64; 3]) -> ([f64; 8], [Vector3<f64>; 8]) {
-    let mut q = [0.0; 8];
-    let mut dq = [Vector3::zeros(); 8];
-    for (a, s) in CORNER_SIGNS.iter().enumerate() {
-        let f =
-            [0.5 * (1.0 + s[0] * xi[0]), 0.5 * (1.0 + s[1] * xi[1]), 0.5 * (1.0 + s[2] * xi[2])];
-        q[a] = f[0] * f[1] * f[2];
-        dq[a] = Vector3::new(
-            0.5 * s[0] * f[1] * f[2],
-            0.5 * s[1] * f[0] * f[2],
-            0.5 * s[2] * f[0] * f[1],
-        );
-    }
-    (q, dq)
-}
-
 impl CpdiDomain {
     /// Integrate a brick with corners `x` (VTK_HEXAHEDRON order) by 2×2×2 Gauss quadrature.
     pub fn from_brick(x: &[Vector3<f64>; 8]) -> Result<CpdiDomain, DomainError> {
-        let g = 1.0 / 3f64.sqrt();
         let mut volume = 0.0;
         let mut first_moment = Vector3::zeros();
         let mut weights = [0.0; 8];
         let mut gradients = [Vector3::zeros(); 8];
-        for s in CORNER_SIGNS {
-            let (q, dq) = shape([s[0] * g, s[1] * g, s[2] * g]);
-            // Jacobian J_ij = dX_i/dξ_j.
-            let jac: Matrix3<f64> = (0..8).map(|a| x[a] * dq[a].transpose()).sum();
+        for xi in hex::gauss_points() {
+            let (q, dq) = hex::shape_functions(xi);
+            let jac = hex::jacobian(x, xi);
             let det = jac.determinant();
             let Some(inv) = jac.try_inverse().filter(|_| det > 0.0) else {
                 return Err(DomainError::Inverted { det });
