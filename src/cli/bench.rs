@@ -17,18 +17,18 @@ const PROBE_CALLS: usize = 200_000;
 /// The setup is the paper's reference case (J2 plasticity, penalty contact with μ = 0.1,
 /// v = 10.6476 m/s, dt = 5e-9 s) with the mesh, grid and friction given here. Timing a fresh
 /// specimen would be dishonest: the material points sit half a layer below the faces, so for
-/// the first microseconds nothing touches s_i and nothing yields. So the model first runs the
-/// same case, untimed, up to `--warmup-time` (default 50 µs, the first third of the paper's
-/// 150 µs run: 0.53 mm or 13 % axial compression, in contact with both planes and, with
-/// plasticity, yielding throughout) with the fast stable step dt = "auto" (within 1 % of the
-/// dt = 5e-9 s answer); then the timed `--steps` run at the paper's dt = 5e-9 s. The report
-/// prints the contact pairs and the points that yielded during the timed steps.
+/// the first several microseconds no point touches a plane and nothing yields. So the model
+/// first runs the same case, untimed, up to `--warmup-time` (default 50 µs, the first third
+/// of the paper's 150 µs run: 0.53 mm or 13 % axial compression, in contact with both planes
+/// and, with plasticity, yielding throughout) with the fast stable step dt = "auto" (within
+/// 1 % of the dt = 5e-9 s answer); then the timed `--steps` run at the paper's dt = 5e-9 s.
+/// The report prints the contact pairs and the points that yielded during the timed steps.
 ///
 /// Output: thread count, material points, wall time per phase (contact, particle-to-grid
 /// including the grid refit and buffer reduction, grid update, grid-to-particle, stress
-/// update) in ms and %, the cost of one stress update (elastic and plastic step, ns/call), and
-/// as the last line `throughput: <N> particle-steps/s` (material points × timed steps / wall
-/// time of the timed steps).
+/// update) in ms and %, the cost of one stress update (elastic step and, unless --elastic,
+/// plastic step, ns/call), and as the last line `throughput: <N> particle-steps/s`
+/// (material points × timed steps / wall time of the timed steps).
 ///
 /// Examples:
 ///   shpb-study bench
