@@ -43,12 +43,7 @@ impl Material for J2Plasticity {
         delta_f: &Matrix3<f64>,
         state: &mut PointState,
     ) -> Result<Matrix3<f64>, MaterialError> {
-        let det = delta_f.determinant();
-        if !(det > 0.0 && det.is_finite()) {
-            return Err(MaterialError::Inadmissible { det });
-        }
-        let b = delta_f * state.be * delta_f.transpose();
-        let b_trial = (b + b.transpose()) * 0.5;
+        let b_trial = super::trial_be(delta_f, &state.be)?;
         if let Some(tau) = self.neo_hooke_elastic(&b_trial, state.alpha) {
             state.be = b_trial;
             return Ok(tau);

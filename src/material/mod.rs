@@ -86,3 +86,17 @@ pub trait Material: Send + Sync {
     /// Small-strain P-wave modulus `λ + 2μ` in Pa (for the CFL limit and the penalty default).
     fn p_wave_modulus(&self) -> f64;
 }
+
+/// The trial elastic left Cauchy–Green tensor `ΔF b_e ΔFᵀ` (symmetrised), or an error for an
+/// inverting or non-finite increment.
+pub(crate) fn trial_be(
+    delta_f: &Matrix3<f64>,
+    be: &Matrix3<f64>,
+) -> Result<Matrix3<f64>, MaterialError> {
+    let det = delta_f.determinant();
+    if !(det > 0.0 && det.is_finite()) {
+        return Err(MaterialError::Inadmissible { det });
+    }
+    let b = delta_f * be * delta_f.transpose();
+    Ok((b + b.transpose()) * 0.5)
+}

@@ -40,11 +40,7 @@ impl Material for NeoHooke {
         delta_f: &Matrix3<f64>,
         state: &mut PointState,
     ) -> Result<Matrix3<f64>, MaterialError> {
-        let det = delta_f.determinant();
-        if !(det > 0.0 && det.is_finite()) {
-            return Err(MaterialError::Inadmissible { det });
-        }
-        state.be = delta_f * state.be * delta_f.transpose();
+        state.be = super::trial_be(delta_f, &state.be)?;
         Ok(self.kirchhoff(&state.be))
     }
 
