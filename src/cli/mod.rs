@@ -99,7 +99,7 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 pub fn progress_bar(end: f64) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new((end * 1e9) as u64);
     let style = indicatif::ProgressStyle::with_template(
-        "{bar:40} {msg} simulated {pos}/{len} ns  [{elapsed_precise} elapsed, ETA {eta}]",
+        "{bar:40} simulated {pos}/{len} ns, {msg}  [{elapsed_precise} elapsed, ETA {eta}]",
     )
     .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
     bar.set_style(style);

@@ -2,9 +2,11 @@
 
 use super::{progress_bar, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use clap::Args;
-use shpb_study::output::run_dir::{run_case_in_dir, SetupError};
+use shpb_study::output::run_dir::{run_case_in_dir, SetupError, PROGRESS_EVERY_STEPS};
 use shpb_study::shpb::Case;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
 
 /// Run one SHPB simulation from a case file.
 ///
@@ -38,7 +40,13 @@ pub fn run(args: &RunArgs) -> i32 {
     };
     let dir = args.output.clone().unwrap_or_else(|| PathBuf::from("results").join(&case.name));
     let bar = progress_bar(case.loading.end_time);
-    let result = run_case_in_dir(&case, &dir, &|t| bar.set_position((t * 1e9) as u64));
+    let (calls, clock) = (AtomicUsize::new(0), Instant::now());
+    let result = run_case_in_dir(&case, &dir, &|t| {
+        let steps = PROGRESS_EVERY_STEPS * calls.fetch_add(1, Ordering::Relaxed);
+        let rate = steps as f64 / clock.elapsed().as_secs_f64().max(1e-9);
+        bar.set_message(format!("{rate:.0} steps/s"));
+        bar.set_position((t * 1e9) as u64);
+    });
     bar.finish_and_clear();
     match result {
         Err(SetupError::Model(e)) => {

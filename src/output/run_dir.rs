@@ -10,6 +10,9 @@ use crate::shpb::{Case, HistoryRow, ModelError, RunSummary, HISTORY_COLUMNS};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// `progress` is called every this many steps (and once at the end).
+pub const PROGRESS_EVERY_STEPS: usize = 50;
+
 /// Why a case could not be set up (bad input: nothing ran).
 #[derive(Debug, thiserror::Error)]
 pub enum SetupError {
@@ -52,7 +55,7 @@ pub fn run_case_in_dir(
     let mut recorder = Recorder::new(case, &model, dir);
     let result = model::run(&mut model, |m| {
         recorder.observe(m);
-        if m.solver.steps % 50 == 0 {
+        if m.solver.steps % PROGRESS_EVERY_STEPS == 0 {
             progress(m.solver.time);
         }
     });
