@@ -55,11 +55,16 @@ impl Material for J2Plasticity {
         state: &mut PointState,
     ) -> Result<Matrix3<f64>, MaterialError> {
         let b_trial = super::trial_be(delta_f, &state.be)?;
-        let start = History { alpha: state.alpha, temperature: state.temperature };
+        let start = History {
+            alpha: state.alpha,
+            temperature: state.temperature,
+            rate: state.plastic_rate,
+        };
         // Θ(T_n) once for the elastic check and the return.
         let softening = self.law.softening(&start);
         if let Some(tau) = self.neo_hooke_elastic(&b_trial, &start, softening) {
             state.be = b_trial;
+            state.plastic_rate = 0.0;
             return Ok(tau);
         }
         let (bv, v) = symmetric_eigen3(&b_trial);
@@ -73,6 +78,8 @@ impl Material for J2Plasticity {
         state.alpha = out.alpha;
         state.temperature = out.temperature;
         state.plastic_work += out.delta_alpha * von_mises_flow(&out.tau).0;
+        // The warm start of the next step's return (only a rate factor needs one).
+        state.plastic_rate = if self.law.rate.is_some() { out.delta_alpha / dt } else { 0.0 };
         Ok(v * Matrix3::from_diagonal(&Vector3::from(out.tau)) * v.transpose())
     }
 

@@ -56,10 +56,14 @@ pub struct PointState {
     /// of `q Δα` (Kirchhoff von Mises stress times the plastic increment of Eq. 13, which is
     /// `τ : Δε_p` for the associative flow).
     pub plastic_work: f64,
+    /// The plastic strain rate `Δα/Δt` of the last step, 1/s (0 after an elastic step, and
+    /// always without a rate factor): where the next rate-dependent return starts
+    /// ([`History::rate`]).
+    pub plastic_rate: f64,
 }
 
 impl Default for PointState {
-    /// The undeformed, virgin state: `b_e = I`, `alpha = 0`, nothing dissipated, at
+    /// The undeformed, virgin state: `b_e = I`, `alpha = 0`, nothing dissipated, no rate, at
     /// [`TABLE1_TEMPERATURE_K`].
     fn default() -> Self {
         Self {
@@ -67,6 +71,7 @@ impl Default for PointState {
             alpha: 0.0,
             temperature: TABLE1_TEMPERATURE_K,
             plastic_work: 0.0,
+            plastic_rate: 0.0,
         }
     }
 }

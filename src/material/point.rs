@@ -179,7 +179,11 @@ pub fn uniaxial_curve<T: DualNum<f64> + Copy>(
         ln_axial: 0.0,
         ln_lateral: zero,
         eps: [zero; 3],
-        history: History { alpha: zero, temperature: T::from(loading.initial_temperature) },
+        history: History {
+            alpha: zero,
+            temperature: T::from(loading.initial_temperature),
+            rate: 0.0,
+        },
         tau: [zero; 3],
         poisson_guess: lambda / (2.0 * (lambda + mu)),
     };
@@ -258,7 +262,9 @@ fn advance<T: DualNum<f64> + Copy>(
                 let work = h.work(state.history.alpha, out.alpha);
                 out.temperature = state.history.temperature + work * law.heating;
             }
-            accept(state, ln_axial, x, &out);
+            // The warm start of the next substep's return (only a rate factor needs one).
+            let rate = if law.rate.is_some() { out.delta_alpha.re() / dt } else { 0.0 };
+            accept(state, ln_axial, x, &out, rate);
             return Ok(());
         }
         polish &= !converged;
@@ -271,17 +277,19 @@ fn advance<T: DualNum<f64> + Copy>(
     })
 }
 
-/// Take the converged state at the axial log stretch `ln_axial`, lateral `ln_lateral`.
+/// Take the converged state at the axial log stretch `ln_axial`, lateral `ln_lateral`, reached
+/// at the plastic strain rate `rate` (1/s).
 fn accept<T: Copy>(
     state: &mut DriverState<T>,
     ln_axial: f64,
     ln_lateral: T,
     out: &PrincipalState<T>,
+    rate: f64,
 ) {
     state.ln_axial = ln_axial;
     state.ln_lateral = ln_lateral;
     state.eps = out.eps;
-    state.history = History { alpha: out.alpha, temperature: out.temperature };
+    state.history = History { alpha: out.alpha, temperature: out.temperature, rate };
     state.tau = out.tau;
 }
 

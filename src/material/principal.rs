@@ -30,9 +30,12 @@ const RETURN_TOLERANCE: f64 = 1e-13;
 const RETURN_MAX_ITERATIONS: usize = 30;
 /// Bound on step halvings in one Newton iteration (a safeguard; quadratic steps need none).
 const MAX_HALVINGS: usize = 8;
-/// The scalar radial pre-solve (the start of a rate- or temperature-dependent return) stops
-/// when its bracket is this narrow relative to Δα.
+/// The scalar radial pre-solve (the start of a rate-dependent return) stops when its bracket is
+/// this narrow relative to Δα.
 const GUESS_TOLERANCE: f64 = 1e-6;
+/// ... or when its last Newton step changed `ln Δα` by less than this: the error left is about
+/// the square of the step (the pre-solve's Newton is quadratic), below [`GUESS_TOLERANCE`].
+const GUESS_STEP: f64 = 1e-3;
 /// Bound on the iterations of the scalar radial pre-solve.
 const GUESS_MAX_ITERATIONS: usize = 60;
 
@@ -193,6 +196,10 @@ pub struct History<T> {
     pub alpha: T,
     /// Temperature `T_n`, K.
     pub temperature: T,
+    /// The plastic strain rate `Δα/Δt` of the previous step, 1/s (0: elastic or unknown).
+    /// Only where a rate-dependent return starts its Newton (a warm start: in an explicit run
+    /// consecutive steps have nearly the same rate); the converged answer does not depend on it.
+    pub rate: f64,
 }
 
 /// The flow stress at the end of a step and its derivative, for the local Newton.
@@ -447,14 +454,16 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         Flow { stress: y * r * softening, d_delta_alpha: (slope * r + y * dr * inv_dt) * softening }
     }
 
-    /// Start of a rate-dependent return: the Δα of the radial return with the hardening frozen
-    /// at the start of the step, `f(g) = φ_trial − k g − yΘ(R(g/Δt) − 1) = 0`, `k = m·D·m +
-    /// y'Θ` (`m·D·m` = `∂q/∂ε` along the flow direction at the trial state, 3μ for Hencky; `y`,
-    /// `y'`, `Θ` at `α_n`, `T_n`). Newton in `ln g` (the rate factors are smooth in the log of
-    /// the rate) from the smaller of the two roots that drop one of the terms, `φ_trial / k` and
-    /// `Δt R⁻¹(1 + φ_trial/(yΘ))` (both above the root), safeguarded by the bracket `(0,
-    /// start]`. On the real parts only: the local Newton that follows solves the full return
-    /// and makes the derivatives exact.
+    /// Start of a rate-dependent return: the Δα of the radial return with the hardening
+    /// linearised at the start of the step, `f(g) = φ_trial − m·D·m g − Θ[(y + y' g)·R(g/Δt) −
+    /// y] = 0` (`m·D·m` = `∂q/∂ε` along the flow direction at the trial state, 3μ for Hencky;
+    /// `y`, `y'`, `Θ` at `α_n`, `T_n`). Newton in `ln g` (the rate factors are smooth in the log
+    /// of the rate), safeguarded by the bracket `(0, hi]` with `hi` the smaller of the two roots
+    /// that drop one of the terms, `φ_trial / (m·D·m + y'Θ)` and `Δt R⁻¹(1 + φ_trial/(yΘ))`
+    /// (both above the root). It starts from the previous step's rate, `g = α̇_n Δt`, when that
+    /// lies in the bracket (a warm start: one or two iterations), else from `hi`. On the real
+    /// parts only: the local Newton that follows solves the full return and makes the
+    /// derivatives exact.
     fn radial_guess(
         &self,
         frozen: &Frozen<T>,
@@ -474,23 +483,29 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
                 mdm += m_trial[i].re() * d[i][j].re() * m_trial[j].re();
             }
         }
-        let (stiffness, y) = (mdm + (slope * theta).max(0.0), y * theta);
-        let mut hi = (phi / stiffness).min(rate.inverse(1.0 + phi / y) / inv_dt);
-        let (mut lo, mut g) = (0.0, hi);
+        let (slope, y) = ((slope * theta).max(0.0), y * theta);
+        let mut hi = (phi / (mdm + slope)).min(rate.inverse(1.0 + phi / y) / inv_dt);
+        let warm = frozen.start.rate / inv_dt;
+        let mut lo = 0.0;
+        let mut g = if warm > 0.0 && warm < hi { warm } else { hi };
         for _ in 0..GUESS_MAX_ITERATIONS {
             let (r, dr) = rate.value_and_slope(g * inv_dt);
-            let f = phi - stiffness * g - y * (r - 1.0);
+            let f = phi - mdm * g - (y + slope * g) * r + y;
             if f > 0.0 {
                 lo = g;
             } else {
                 hi = g;
             }
-            // df/d(ln g) = −g (k + yΘ R'/Δt).
-            let next = g * (f / (g * (stiffness + y * dr * inv_dt))).min(30.0).exp();
+            // df/d(ln g) = −g (m·D·m + y'Θ R + (y + y' g)Θ R'/Δt).
+            let step = (f / (g * (mdm + slope * r + (y + slope * g) * dr * inv_dt))).min(30.0);
+            let next = g * step.exp();
             // (At a bracket end is allowed: below α̇0 the Johnson–Cook problem is linear and
-            // its start `φ_trial / k` is the root.)
-            let next = if next >= lo && next <= hi { next } else { 0.5 * (lo + hi) };
-            let done = (next - g).abs() <= GUESS_TOLERANCE * g || hi - lo <= GUESS_TOLERANCE * hi;
+            // its start `hi` is the root.)
+            let newton = next >= lo && next <= hi;
+            let next = if newton { next } else { 0.5 * (lo + hi) };
+            let done = (newton && step.abs() <= GUESS_STEP)
+                || (next - g).abs() <= GUESS_TOLERANCE * g
+                || hi - lo <= GUESS_TOLERANCE * hi;
             g = next;
             if done {
                 break;

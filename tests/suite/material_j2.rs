@@ -16,9 +16,9 @@ fn j2(p: &MaterialParams) -> J2Plasticity {
 /// A time step for the rate-independent law (unused by it), s.
 const DT: f64 = 1e-8;
 
-/// The history `α_n = alpha` at the initial temperature.
+/// The history `α_n = alpha` at the initial temperature, no previous rate (a cold start).
 fn at(alpha: f64) -> History<f64> {
-    History { alpha, temperature: MaterialParams::default().initial_temperature }
+    History { alpha, temperature: MaterialParams::default().initial_temperature, rate: 0.0 }
 }
 
 /// The paper's law, and the same hardening with the Johnson–Cook rate factor (C = 0.02 above
@@ -215,6 +215,64 @@ fn local_newton_converges_quadratically_on_a_large_step() {
         let (q, _) = von_mises_flow(&out.tau);
         let y = flow_stress(&law, &at(0.02), &out, dt);
         assert!((q - y).abs() < 1e-9 * y, "{name}: q {q} Y {y}");
+    }
+}
+
+#[test]
+fn warm_started_return_gives_the_cold_started_stress_and_stays_quadratic() {
+    // An explicit run's sequence: 3000 steps of 1e-5 axial compression (uniaxial-strain-like,
+    // (−1, 0.3, 0.3)) at the paper's 2661.9 1/s, each starting from the previous state, for
+    // the Johnson–Cook rate (with softening), Cowper–Symonds (defaults) and both elastic laws.
+    let dt = 1e-5 / 2661.9;
+    let direction = [-1.0, 0.3, 0.3];
+    let [_, jc] = laws(ElasticLaw::NeoHooke);
+    let cs = MaterialParams { rate_law: RateLaw::CowperSymonds, ..Default::default() };
+    let hencky = MaterialParams { elastic_law: ElasticLaw::Hencky, ..cs.clone() };
+    for p in [jc, cs, hencky] {
+        let law = p.principal_law().unwrap();
+        let name = format!("{:?}, {:?}", p.elastic_law, p.rate_law);
+        let (mut eps, mut warm) = ([0.0; 3], at(0.0));
+        let (mut worst, mut iterations) = (0.0_f64, [0usize; 2]);
+        for step in 0..3000 {
+            let trial: [f64; 3] = std::array::from_fn(|i| eps[i] + 1e-5 * direction[i]);
+            let mut trace = Vec::new();
+            let out = law.update_traced(&trial, warm, dt, Some(&mut trace)).unwrap();
+            let cold = law.update(&trial, History { rate: 0.0, ..warm }, dt).unwrap();
+            // Both returns stop at a scaled residual below 1e-13 (strain): their stresses
+            // differ by at most about 2μ·1e-13, ~2e-11 of the flow stress.
+            let scale = von_mises_flow(&cold.tau).0;
+            for i in 0..3 {
+                worst = worst.max((out.tau[i] - cold.tau[i]).abs() / scale);
+            }
+            // Δα to the same absolute accuracy (the residual is in strain units).
+            let gap = (out.delta_alpha - cold.delta_alpha).abs();
+            assert!(
+                gap < 1e-12,
+                "{name} step {step}: Δα {} vs {}",
+                out.delta_alpha,
+                cold.delta_alpha
+            );
+            if out.delta_alpha > 0.0 {
+                iterations[0] += out.iterations;
+                iterations[1] += cold.iterations;
+                // Quadratic in the asymptotic range, as from a cold start: the unknown is ln Δα,
+                // whose residual's curvature is Δα, so r_{k+1} ≈ r_k² / (2Δα).
+                for w in trace.windows(2).filter(|w| w[0] < 1e-3 && w[1] > 1e-15) {
+                    let bound = w[0] * w[0] / out.delta_alpha;
+                    assert!(w[1] <= bound, "{name}: not quadratic: {trace:?}");
+                }
+            }
+            eps = out.eps;
+            warm = History { alpha: out.alpha, temperature: out.temperature, rate: 0.0 };
+            warm.rate = out.delta_alpha / dt;
+        }
+        println!(
+            "{name}: warm vs cold stress within {worst:.1e} of q; local Newton iterations {} warm, {} cold over 3000 steps (α = {:.4})",
+            iterations[0], iterations[1], warm.alpha
+        );
+        assert!(worst < 1e-10, "{name}: {worst:e}");
+        assert!(warm.alpha > 0.01, "{name}: the steps must be plastic, α = {}", warm.alpha);
+        assert!(iterations[0] <= iterations[1], "{name}: {iterations:?}");
     }
 }
 

@@ -273,7 +273,7 @@ fn return_at_constant_rate_is_step_size_independent() {
         let alpha0 = 0.05;
         let q0 = (p.yield_stress + p.linear_hardening * alpha0) * factor(a_star);
         let s = q0 / (3.0 * mu);
-        let start = History { alpha: alpha0, temperature: p.initial_temperature };
+        let start = History { alpha: alpha0, temperature: p.initial_temperature, rate: 0.0 };
         let eps0 = [-s, 0.5 * s, 0.5 * s];
         let trial = |dt: f64| std::array::from_fn(|i| eps0[i] + direction[i] * rate * dt);
         for dt in [1e-9, 1e-6, 1e-4] {
@@ -288,7 +288,10 @@ fn return_at_constant_rate_is_step_size_independent() {
         for _ in 0..1000 {
             let next: [f64; 3] = std::array::from_fn(|i| eps[i] + direction[i] * rate * 1e-7);
             let out = law.update(&next, history, 1e-7).unwrap();
-            (eps, history) = (out.eps, History { alpha: out.alpha, temperature: out.temperature });
+            // Each step starts its return from the previous step's rate, as the solver does.
+            let rate = out.delta_alpha / 1e-7;
+            (eps, history) =
+                (out.eps, History { alpha: out.alpha, temperature: out.temperature, rate });
         }
         assert!(rel(history.alpha, one.alpha) < 1e-10, "{} vs {}", history.alpha, one.alpha);
         for i in 0..3 {
