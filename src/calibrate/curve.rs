@@ -35,6 +35,13 @@ pub const STRAIN_RATE_COLUMN: &str = "strain_rate_1_s";
 /// (groups the rows into curves). Not `temperature_K`: that is the current temperature of a
 /// `curve` output, which a curve file may carry along.
 pub const TEMPERATURE_COLUMN: &str = "initial_temperature_K";
+/// Text column of a test campaign's combined table (`analyze DIR_OR_GLOB`): the test each row
+/// belongs to; every test is one curve.
+pub const TEST_COLUMN: &str = "test";
+/// Fewest points a test of a campaign table must leave for the fit (after the loading branch
+/// and `--from-strain`): fewer cannot show a curve's shape, and most likely mean a test that
+/// failed to record or a `--from-strain` beyond it.
+pub const MIN_TEST_POINTS: usize = 3;
 
 /// A stress–strain curve with strictly increasing strain, measured at a constant strain rate
 /// and an initial temperature (each optional).
@@ -176,7 +183,8 @@ impl Curve {
     ///
     /// Rows with strain below `from_strain` are dropped. A time series with a
     /// [`STRAIN_RATE_COLUMN`] (the measured rate of `analyze`) is a test at the mean of that
-    /// rate over the rows used.
+    /// rate over the rows used; with a [`TEMPERATURE_COLUMN`] (one value on every row) it is a
+    /// test from that temperature.
     ///
     /// Unit mistakes are refused with a hint: both `stress_Pa` and `stress_MPa` (or `strain`
     /// with `strain_true`/`strain_eng`), a strain beyond [`limits::MAX_CURVE_STRAIN`]
@@ -235,20 +243,98 @@ impl Curve {
             rows.iter().map(|&i| strain[i]).collect(),
             rows.iter().map(|&i| stress[i]).collect(),
         )?;
+        let temperature = series_temperature(table)?;
         match measured_rate(table, &rows)? {
             Some(rate) => {
-                Self { rate_measure: RateMeasure::Engineering, ..curve }.at(Some(rate), None)
+                Self { rate_measure: RateMeasure::Engineering, ..curve }.at(Some(rate), temperature)
             }
-            None => Ok(curve),
+            None => curve.at(None, temperature),
         }
     }
 
-    /// The curves of a table: one per distinct pair of the [`STRAIN_RATE_COLUMN`] and
-    /// [`TEMPERATURE_COLUMN`] values (each column optional; rows of one curve need not be
-    /// adjacent, curves come in the order of their first row), each read as
-    /// [`Curve::from_table`] reads a whole table. Without either column, the table is one
-    /// curve without rate and temperature.
+    /// The curves of a table: with a text [`TEST_COLUMN`] (a campaign's combined table from
+    /// `analyze`), one per test, see [`Curve::tests_from_table`]; else one per distinct pair
+    /// of the [`STRAIN_RATE_COLUMN`] and [`TEMPERATURE_COLUMN`] values (each column optional;
+    /// rows of one curve need not be adjacent, curves come in the order of their first row),
+    /// each read as [`Curve::from_table`] reads a whole table. Without either column, the
+    /// table is one curve without rate and temperature.
     pub fn curves_from_table(
+        table: &Table,
+        kind: CurveKind,
+        from_strain: f64,
+    ) -> Result<Vec<Self>, CalibrateError> {
+        if let Some(tests) = table.text(TEST_COLUMN) {
+            return Self::tests_from_table(table, tests, kind, from_strain);
+        }
+        Self::conditions_from_table(table, kind, from_strain)
+    }
+
+    /// The curves of a campaign table whose text [`TEST_COLUMN`] is `tests`: one per distinct
+    /// test (rows need not be adjacent; tests come in the order of their first row), each read
+    /// from its rows as a table of its own: an `analyze` time series is the test at the mean of
+    /// its measured `strain_rate_1_s` over the fitted rows (as [`Curve::from_table`]). Bad
+    /// input, naming the test and its first line: an empty test name, a test whose rows hold
+    /// more than one curve (several rates or temperatures), one with fewer than
+    /// [`MIN_TEST_POINTS`] fitted points, or any error of its rows.
+    pub fn tests_from_table(
+        table: &Table,
+        tests: &[String],
+        kind: CurveKind,
+        from_strain: f64,
+    ) -> Result<Vec<Self>, CalibrateError> {
+        let mut groups: Vec<(&str, Vec<usize>)> = Vec::new();
+        for (row, test) in tests.iter().enumerate() {
+            if test.is_empty() {
+                return Err(CalibrateError::BadCurve(format!(
+                    "line {}: empty `{TEST_COLUMN}` cell (every row of a campaign table names its test)",
+                    table.line_of(row)
+                )));
+            }
+            match groups.iter_mut().find(|(t, _)| *t == test) {
+                Some((_, rows)) => rows.push(row),
+                None => groups.push((test, vec![row])),
+            }
+        }
+        groups
+            .into_iter()
+            .map(|(test, rows)| Self::test_curve(table, test, &rows, kind, from_strain))
+            .collect()
+    }
+
+    /// The one curve of the test `test` on the rows `rows` of a campaign table.
+    fn test_curve(
+        table: &Table,
+        test: &str,
+        rows: &[usize],
+        kind: CurveKind,
+        from_strain: f64,
+    ) -> Result<Self, CalibrateError> {
+        let line = table.line_of(rows[0]);
+        let named = |e: CalibrateError| {
+            let reason = e.to_string();
+            let reason = reason.strip_prefix("curve: ").unwrap_or(&reason).to_string();
+            CalibrateError::BadCurve(format!("test `{test}` (first line {line}): {reason}"))
+        };
+        let sub = table.select(rows);
+        let mut curves = Self::conditions_from_table(&sub, kind, from_strain).map_err(named)?;
+        if curves.len() != 1 {
+            return Err(named(CalibrateError::BadCurve(format!(
+                "its rows hold {} curves (several `{STRAIN_RATE_COLUMN}` or `{TEMPERATURE_COLUMN}` values); one test is one curve",
+                curves.len()
+            ))));
+        }
+        let curve = curves.remove(0);
+        if curve.len() < MIN_TEST_POINTS {
+            return Err(named(CalibrateError::BadCurve(format!(
+                "{} points on its loading branch at strain >= {from_strain}, a curve needs at least {MIN_TEST_POINTS}",
+                curve.len()
+            ))));
+        }
+        Ok(curve)
+    }
+
+    /// [`Curve::curves_from_table`] for a table without a test column.
+    fn conditions_from_table(
         table: &Table,
         kind: CurveKind,
         from_strain: f64,
@@ -369,6 +455,25 @@ fn measured_rate(table: &Table, rows: &[usize]) -> Result<Option<f64>, Calibrate
         )));
     }
     Ok(Some(mean))
+}
+
+/// The initial temperature (K) of a time series with a [`TEMPERATURE_COLUMN`] (one test: the
+/// same value on every row); `None` for other tables.
+fn series_temperature(table: &Table) -> Result<Option<f64>, CalibrateError> {
+    if !(table.has("time_s") && table.has(TEMPERATURE_COLUMN)) {
+        return Ok(None);
+    }
+    let values = table.column(TEMPERATURE_COLUMN)?;
+    let Some(&first) = values.first() else { return Ok(None) };
+    match values.iter().position(|t| *t != first) {
+        Some(row) => Err(CalibrateError::BadCurve(format!(
+            "line {}: `{TEMPERATURE_COLUMN}` = {} differs from {first} K on line {}: one test starts from one temperature",
+            table.line_of(row),
+            values[row],
+            table.line_of(0)
+        ))),
+        None => Ok(Some(first)),
+    }
 }
 
 /// The strain column of the other measure than `kind`'s (`strain_eng` for true curves).

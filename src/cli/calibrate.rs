@@ -10,12 +10,12 @@ use std::time::Instant;
 
 use shpb_study::calibrate::{
     calibrate_observed, CalibrateError, Curve, CurveKind, FitOptions, FitResult, Param,
-    STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN,
+    STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
 };
 use shpb_study::material::{MaterialParams, RateMeasure};
 use shpb_study::output::csv;
 use shpb_study::output::plot::{plot_panels, Panel, Series};
-use shpb_study::signal::Table;
+use shpb_study::signal::{Delimiter, Table};
 
 use super::calibrate_model::ModelArgs;
 use super::{bad, failed, read, CliResult};
@@ -26,7 +26,10 @@ use super::{bad, failed, read, CliResult};
 ///
 /// Curve fit (no --model): each FILE is a curve CSV, `strain` with `stress_Pa` or `stress_MPa`,
 /// or the output of `analyze` (or of `curve`) as it is, compression positive; FILE@RATE gives
-/// its true strain rate (1/s), FILE@RATE@T also its initial temperature (K). The law is fitted
+/// its true strain rate (1/s), FILE@RATE@T also its initial temperature (K). A campaign's
+/// stress_strain.csv from `analyze DIR_OR_GLOB` (a `test` column) is one curve per test, each
+/// at the mean of its measured engineering strain rate `strain_rate_1_s` (1/s) over the fitted
+/// rows. The law is fitted
 /// through its homogeneous uniaxial driver, which assumes a homogeneous, frictionless,
 /// inertia-free specimen. Outputs: fit.toml ([material]), fit.csv, fit.png.
 ///
@@ -64,6 +67,9 @@ use super::{bad, failed, read, CliResult};
 ///
 /// Examples:
 ///   shpb-study calibrate studies/experiment.csv
+///   shpb-study analyze 'shots/*.csv' -o results/campaign && \
+///   shpb-study calibrate results/campaign/stress_strain.csv --curve engineering \
+///       --from-strain 0.02 --material base.toml --fit y0,C
 ///   shpb-study run target.toml -o target && \
 ///   shpb-study calibrate --model case.toml target/history.csv --signal f_i,f_a \
 ///       --fit y0,y_inf,h,eta,friction --window 2e-6,80e-6 -j 2 -o results/model-fit
@@ -78,8 +84,12 @@ pub struct Args {
     /// temperature in K (> 0); or the file groups its rows into curves by its
     /// `strain_rate_1_s` and `initial_temperature_K` columns. An `analyze` output (a time
     /// series, `time_s`) is one test at the mean of its measured `strain_rate_1_s` over the
-    /// fitted rows (`@RATE` overrides it). A campaign's combined table (text `test` column)
-    /// is not read: pass each record's stress_strain.csv. With --model: the one TARGET.csv.
+    /// fitted rows (`@RATE` overrides it). A campaign's combined table (`analyze DIR_OR_GLOB`'s
+    /// stress_strain.csv, text `test` column) is one curve per test, each at the mean of its
+    /// own measured engineering `strain_rate_1_s` over its fitted rows (its loading branch
+    /// from --from-strain; no `@RATE`), from the `initial_temperature_K` of its rows if the
+    /// table has that column (else the base's); a test needs at least 3 fitted points. With
+    /// --model: the one TARGET.csv.
     #[arg(required = true, value_name = "CURVE.csv[@RATE[@T]]")]
     curves: Vec<String>,
     /// Parameters to fit, comma separated, from y0, y_inf, h, eta (Eq. 10), B, n (Johnson–Cook
@@ -205,9 +215,11 @@ pub struct CurveArgs {
     pub from_strain: f64,
 }
 
-/// The table in the file at `path`: bad input naming the file (and line) if it is malformed.
+/// The table in the file at `path` (a `test` column, as a campaign's combined table has it, is
+/// read as text): bad input naming the file (and line) if it is malformed.
 pub fn read_table(path: &Path) -> CliResult<Table> {
-    Table::parse(&read(path)?).map_err(|e| bad(format!("{}: {e}", path.display())))
+    Table::parse_labelled(&read(path)?, Delimiter::Comma, &[TEST_COLUMN])
+        .map_err(|e| bad(format!("{}: {e}", path.display())))
 }
 
 /// The curve in `table`, read from `path`: bad input naming the file (and line) if it is not one.
@@ -249,6 +261,11 @@ fn read_curves(spec: &str, kind: CurveKind, from_strain: f64) -> CliResult<Vec<C
     let (path, rate, temperature) = parse_spec(spec)?;
     let name = path.display();
     let table = read_table(&path)?;
+    if rate.is_some() && table.text(TEST_COLUMN).is_some() {
+        return Err(bad(format!(
+            "{spec}: a campaign table (a `{TEST_COLUMN}` column) fits each test at its own measured rate; a rate after `@` would give them all one: drop it, or pass each record's stress_strain.csv with its own @RATE"
+        )));
+    }
     for (given, column) in [(rate, STRAIN_RATE_COLUMN), (temperature, TEMPERATURE_COLUMN)] {
         // (The measured rate of an `analyze` time series may be overridden by a nominal one.)
         let measured = column == STRAIN_RATE_COLUMN && table.has("time_s");

@@ -3,7 +3,9 @@
 //!
 //! Cells are separated by commas, or (see [`Delimiter`]) by semicolons, tabs or any run of
 //! whitespace, as oscilloscopes write them. Blank lines and lines starting with `#` are skipped. Every data cell must parse as a number
-//! (`NaN` is accepted as a placeholder; [`Table::column`] rejects it in a column that is used).
+//! (`NaN` is accepted as a placeholder; [`Table::column`] rejects it in a column that is used),
+//! except in the text columns a caller names ([`Table::parse_labelled`], e.g. the `test`
+//! column of an `analyze` campaign).
 //! A leading UTF-8 byte-order mark, CRLF (or CR-only) line ends and double quotes around cells
 //! are accepted, as spreadsheet programs write them. A column name may appear only once.
 
@@ -99,12 +101,16 @@ impl Delimiter {
     }
 }
 
-/// A parsed table: named columns of numbers, with the file line of every row.
+/// A parsed table: named columns of numbers (and text columns), with the file line of every
+/// row.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
     headers: Vec<String>,
+    /// One per header; a text column holds NaN here.
     columns: Vec<Vec<f64>>,
     lines: Vec<usize>,
+    /// The text columns: header index and cells.
+    text: Vec<(usize, Vec<String>)>,
 }
 
 impl Table {
@@ -115,6 +121,16 @@ impl Table {
 
     /// Parse `text` with cells separated by `delimiter`; the first non-comment line is the header.
     pub fn parse_with(text: &str, delimiter: Delimiter) -> Result<Self, TableError> {
+        Self::parse_labelled(text, delimiter, &[])
+    }
+
+    /// As [`Table::parse_with`], with the columns called one of `labels` read as text (see
+    /// [`Table::text`]) where the header has them.
+    pub fn parse_labelled(
+        text: &str,
+        delimiter: Delimiter,
+        labels: &[&str],
+    ) -> Result<Self, TableError> {
         let text = crate::limits::strip_bom(text);
         // Old Mac files end lines with CR alone.
         let text = if text.contains('\r') && !text.contains('\n') {
@@ -146,6 +162,10 @@ impl Table {
             }
         }
         let mut columns = vec![Vec::new(); headers.len()];
+        let mut text_columns: Vec<(usize, Vec<String>)> = (0..headers.len())
+            .filter(|&k| labels.contains(&headers[k].as_str()))
+            .map(|k| (k, Vec::new()))
+            .collect();
         let mut lines = Vec::new();
         for (line, text) in rows {
             let cells = delimiter.split(text);
@@ -153,17 +173,22 @@ impl Table {
                 let (expected, found) = (headers.len(), cells.len());
                 return Err(TableError::Ragged { line, expected, found });
             }
-            for ((cell, column), name) in cells.iter().zip(columns.iter_mut()).zip(&headers) {
+            for (k, (cell, column)) in cells.iter().zip(columns.iter_mut()).enumerate() {
+                if let Some((_, cells)) = text_columns.iter_mut().find(|(i, _)| *i == k) {
+                    cells.push(cell.to_string());
+                    column.push(f64::NAN);
+                    continue;
+                }
                 let value = cell.parse::<f64>().map_err(|_| TableError::NotNumeric {
                     line,
-                    column: name.clone(),
+                    column: headers[k].clone(),
                     cell: cell.to_string(),
                 })?;
                 column.push(value);
             }
             lines.push(line);
         }
-        Ok(Self { headers, columns, lines })
+        Ok(Self { headers, columns, lines, text: text_columns })
     }
 
     /// Number of data rows.
@@ -184,6 +209,12 @@ impl Table {
     /// The column names, in file order.
     pub fn headers(&self) -> &[String] {
         &self.headers
+    }
+
+    /// The text column called `name` (one read as text by [`Table::parse_labelled`]).
+    pub fn text(&self, name: &str) -> Option<&[String]> {
+        let index = self.headers.iter().position(|h| h == name)?;
+        self.text.iter().find(|(k, _)| *k == index).map(|(_, cells)| cells.as_slice())
     }
 
     /// The column called `name` as it stands (NaN placeholders included).
@@ -237,6 +268,11 @@ impl Table {
             headers: self.headers.clone(),
             columns: self.columns.iter().map(|c| rows.iter().map(|&r| c[r]).collect()).collect(),
             lines: rows.iter().map(|&r| self.lines[r]).collect(),
+            text: self
+                .text
+                .iter()
+                .map(|(k, cells)| (*k, rows.iter().map(|&r| cells[r].clone()).collect()))
+                .collect(),
         }
     }
 }
@@ -263,6 +299,18 @@ mod tests {
             assert_eq!(t.column("incident").expect("incident"), &[1.0, 2.0]);
             assert_eq!(t.line_of(1), 3);
         }
+    }
+
+    #[test]
+    fn named_text_columns_are_kept_and_others_stay_numeric() {
+        let text = "test,time_s\nshot a,0\n\"shot b\",1e-7\n";
+        let t = Table::parse_labelled(text, Delimiter::Comma, &["test", "absent"]).unwrap();
+        assert_eq!(t.text("test").unwrap(), ["shot a", "shot b"]);
+        assert_eq!(t.column("time_s").unwrap(), &[0.0, 1e-7]);
+        assert_eq!(t.select(&[1]).text("test").unwrap(), ["shot b"]);
+        assert!(t.text("time_s").is_none());
+        let err = Table::parse(text).unwrap_err().to_string();
+        assert!(err.contains("line 2, column `test`: `shot a` is not a number"), "{err}");
     }
 
     #[test]

@@ -213,3 +213,143 @@ fn bad_rates_and_temperatures_exit_with_2_and_say_why() {
         assert!(text.contains(expected), "{args:?}: {text}");
     }
 }
+
+/// The engineering stress (Pa) of `law` driven at the constant engineering strain rate `rate`
+/// (1/s) from Table 1's temperature, as a function of the engineering strain, interpolated
+/// linearly between driver points 1e-4 apart (up to 0.45).
+fn driven_curve(law: &MaterialParams, rate: f64) -> impl Fn(f64) -> f64 {
+    use shpb_study::material::{uniaxial_curve, RateMeasure, UniaxialLoading};
+    let strains: Vec<f64> = (0..=4500).map(|k| k as f64 * 1e-4).collect();
+    let loading = UniaxialLoading {
+        strain_rate: Some(rate),
+        rate_measure: RateMeasure::Engineering,
+        initial_temperature: law.initial_temperature,
+    };
+    let points = uniaxial_curve(&law.principal_law().unwrap(), &strains, &loading).unwrap();
+    let stress: Vec<f64> = points.iter().map(|p| p.stress_eng_Pa).collect();
+    move |e: f64| {
+        let x = (e / 1e-4).clamp(0.0, 4499.0);
+        let k = x.floor() as usize;
+        stress[k] + (x - k as f64) * (stress[k + 1] - stress[k])
+    }
+}
+
+#[test]
+fn an_analyze_campaign_table_is_one_curve_per_test_at_its_measured_rate() {
+    // Three synthetic shots (plateau rates 1000, 2000 and 3500 1/s, 10 µs ramps, 100 µs) of a
+    // specimen that follows the Johnson–Cook-rate law (Table 1 hardening, C = 0.05 above
+    // 100 1/s) at its plateau rate, analysed as a campaign; the combined stress_strain.csv goes
+    // to calibrate as it is. C and y0 are fitted from a base with C = 0.02.
+    let dir = scratch("campaign");
+    let shots = dir.join("shots");
+    std::fs::create_dir_all(&shots).unwrap();
+    let truth = MaterialParams {
+        rate_law: shpb_study::material::RateLaw::JohnsonCook,
+        rate_sensitivity: 0.05,
+        reference_strain_rate: 100.0,
+        ..MaterialParams::default()
+    };
+    use shpb_study::signal::synthetic::{gauge_signals, Loading};
+    for (k, rate) in [1000.0, 2000.0, 3500.0].into_iter().enumerate() {
+        let loading = Loading { strain_rate: rate, rise_time: 10e-6, duration: 100e-6 };
+        let timing = (0.2e-6, 2500, 40e-6);
+        let setup = shpb_study::signal::Setup::default();
+        let s =
+            gauge_signals(&setup, &loading, &driven_curve(&truth, rate), timing, (2e-7, k as u64));
+        let mut text = String::from("time_s,incident,transmitted\n");
+        for i in 0..s.time.len() {
+            text += &format!("{:e},{:e},{:e}\n", s.time[i], s.incident[i], s.transmitted[i]);
+        }
+        write_in(&shots, &format!("shot_{k}.csv"), &text);
+    }
+    let analysed = dir.join("analysed");
+    let (code, text) =
+        super::signal_cli::analyze(&[shots.to_str().unwrap(), "-o", analysed.to_str().unwrap()]);
+    assert_eq!(code, 0, "{text}");
+    let base = write_in(
+        &dir,
+        "base.toml",
+        "[material]\nrate_law = \"johnson_cook\"\nrate_sensitivity = 0.02\nreference_strain_rate = 100.0\n",
+    );
+    let table = analysed.join("stress_strain.csv");
+    let out = dir.join("fit");
+    let (code, text) = calibrate(&[
+        table.to_str().unwrap(),
+        "--curve",
+        "engineering",
+        "--from-strain",
+        "0.02",
+        "--material",
+        &base,
+        "--fit",
+        "y0,C",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    println!("{text}");
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("to 3 curves"), "{text}");
+    let fit: FitToml =
+        toml::from_str(&std::fs::read_to_string(out.join("fit.toml")).unwrap()).unwrap();
+    let (c, y0) = (fit.material.rate_sensitivity, fit.material.yield_stress);
+    println!("C = {c} (truth 0.05), y0 = {y0:e} Pa (truth {:e} Pa)", truth.yield_stress);
+    // Each test's rate is its measured mean over the fitted rows: the plateau rate within the
+    // analysis' error (the rows past 0.02 strain are on the plateau but for the start of the
+    // last ramp). The fit's RMS error is about 0.03 % of the ~1 GPa stresses (2e-7 strain
+    // noise, the 1-wave analysis); an error of that size that differed between the rates would
+    // move C by 3e-4 / (C ln 3.5 / R) ≈ 0.6 %: C within 1 %, y0 within 0.2 %.
+    assert!((c / 0.05 - 1.0).abs() < 0.01, "C = {c}");
+    assert!((y0 / truth.yield_stress - 1.0).abs() < 2e-3, "y0 = {y0}");
+    let fitted = Table::parse(&std::fs::read_to_string(out.join("fit.csv")).unwrap()).unwrap();
+    let rates = fitted.column("strain_rate_1_s").unwrap();
+    let (first, last) = (rates[0], rates[rates.len() - 1]);
+    assert!(
+        (first / 1000.0 - 1.0).abs() < 0.01 && (last / 3500.0 - 1.0).abs() < 0.01,
+        "{first} {last}"
+    );
+}
+
+#[test]
+fn bad_campaign_tables_exit_with_2_and_name_the_test() {
+    let dir = scratch("bad_campaign");
+    let header =
+        "test,time_s,strain_rate_1_s,strain_eng,stress_eng_Pa,strain_true,stress_true_Pa\n";
+    let rows = |test: &str, n: usize| -> String {
+        (0..n)
+            .map(|i| {
+                let e = 0.01 * (i + 1) as f64;
+                format!(
+                    "{test},{:e},1000,{e},{},{},{}\n",
+                    i as f64 * 1e-5,
+                    5e8 + 1e9 * e,
+                    -(-e).ln_1p(),
+                    (5e8 + 1e9 * e) * (1.0 - e)
+                )
+            })
+            .collect()
+    };
+    let cases = [
+        (
+            "short.csv",
+            format!("{header}{}{}", rows("a", 10), rows("b", 2)),
+            "test `b` (first line 12): 2 points",
+        ),
+        ("empty.csv", format!("{header}{}", rows("", 3)), "line 2: empty `test` cell"),
+        (
+            "missing.csv",
+            format!("test,time_s,strain_eng\n{}", "a,0,0.01\n"),
+            "test `a` (first line 2): missing column",
+        ),
+    ];
+    for (name, text, expected) in cases {
+        let file = write_in(&dir, name, &text);
+        let (code, out) = calibrate(&[&file, "-o", dir.join("out").to_str().unwrap()]);
+        assert_eq!(code, 2, "{name}: {out}");
+        assert!(out.contains(name) && out.contains(expected), "{name}: {out}");
+    }
+    let file = write_in(&dir, "good.csv", &format!("{header}{}", rows("a", 10)));
+    let (code, out) =
+        calibrate(&[&format!("{file}@1000"), "-o", dir.join("out").to_str().unwrap()]);
+    assert_eq!(code, 2, "{out}");
+    assert!(out.contains("campaign table") && out.contains("@"), "{out}");
+}
