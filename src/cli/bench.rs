@@ -29,8 +29,10 @@ const PROBE_CALLS: usize = 200_000;
 ///
 /// Output: thread count, material points, wall time per phase (contact, particle-to-grid
 /// including the grid refit and buffer reduction, grid update, grid-to-particle, stress
-/// update) in ms and %, the cost of one stress update (elastic step and, unless --elastic,
-/// plastic step, ns/call), the peak resident memory (MiB), and as the last line
+/// update) in ms and %, the cost of one stress update (elastic step from the virgin state and,
+/// unless --elastic, plastic step, ns/call: runs of 1000 consecutive 1e-5 compression steps at
+/// 2661.9 1/s, each from the state the previous step left, after a 2 % pre-compression), the
+/// peak resident memory (MiB), and as the last line
 /// `throughput: <N> particle-steps/s` (material points × timed steps / wall time of the timed
 /// steps).
 ///
