@@ -174,6 +174,39 @@ impl<T: DualNum<f64> + Copy> RateFactor<T> {
     }
 }
 
+impl<T: DualNum<f64> + Copy> RateFactor<T> {
+    /// The constant of [`RateFactor::value_and_log_slope`] for steps of `1/inv_dt` seconds:
+    /// `ln(1/(Δt α̇0))` (Johnson–Cook) or `ln(1/(Δt D))` (Cowper–Symonds), so that the log of
+    /// the rate over the reference is `ln Δα` plus it.
+    pub fn log_offset(&self, inv_dt: f64) -> T {
+        match *self {
+            Self::JohnsonCook { reference_rate, .. } => T::from((inv_dt / reference_rate).ln()),
+            Self::CowperSymonds { d, .. } => (d.recip() * inv_dt).ln(),
+        }
+    }
+
+    /// `(R, dR/d ln α̇)` at the plastic increment `Δα = exp(ln_increment)` of a step with
+    /// `offset` = [`RateFactor::log_offset`]: the values of [`RateFactor::value_and_slope`]
+    /// at `α̇ = Δα/Δt` (its slope times α̇), without a logarithm (Johnson–Cook) or a power
+    /// (Cowper–Symonds: one exponential), for the local Newton in `ln Δα`.
+    pub fn value_and_log_slope(&self, ln_increment: T, offset: T) -> (T, T) {
+        let ln_ratio = ln_increment + offset;
+        match *self {
+            Self::JohnsonCook { c, .. } => {
+                if ln_ratio.re() <= 0.0 {
+                    (T::from(1.0), T::from(0.0))
+                } else {
+                    (c * ln_ratio + 1.0, c)
+                }
+            }
+            Self::CowperSymonds { p, .. } => {
+                let power = (ln_ratio / p).exp();
+                (power + 1.0, power / p)
+            }
+        }
+    }
+}
+
 impl RateFactor<f64> {
     /// The rate at which the factor is `r > 1`, 1/s (its inverse; for Johnson–Cook the rate
     /// above α̇0; infinite for C = 0).
@@ -291,6 +324,20 @@ mod tests {
                 let fd = central(|x| rate.value_and_slope(x).0, r, 1e-6 * r);
                 let slope = rate.value_and_slope(r).1;
                 assert!((slope - fd).abs() < 1e-6 * fd.abs(), "{rate:?} at {r}");
+            }
+        }
+        // The same factor from ln Δα: R and α̇ dR/dα̇ at α̇ = Δα/Δt.
+        for rate in [
+            RateFactor::JohnsonCook { c: 0.014, reference_rate: 1.0 },
+            RateFactor::CowperSymonds { d: 40.4, p: 5.0 },
+        ] {
+            let inv_dt = 1.0 / 3.7e-9;
+            for r in [3.0, 1e2, 1e4] {
+                let ln_da = (r / inv_dt).ln();
+                let (value, log_slope) = rate.value_and_log_slope(ln_da, rate.log_offset(inv_dt));
+                let (expected, slope) = rate.value_and_slope(r);
+                assert!((value - expected).abs() < 1e-13 * expected, "{rate:?} at {r}");
+                assert!((log_slope - slope * r).abs() < 1e-12 * log_slope, "{rate:?} at {r}");
             }
         }
         let soft = ThermalSoftening {

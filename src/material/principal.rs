@@ -261,9 +261,11 @@ struct Step<'a, T> {
     softening: T,
     /// `1/Δt` in 1/s (0 without a rate factor).
     inv_dt: f64,
-    /// The fourth unknown is `ln Δα` instead of `Δα` (with a rate factor: the rate factors are
-    /// smooth in the log of the rate, so the Newton stays quadratic from a wide start).
-    log_increment: bool,
+    /// `Some(offset)`: the fourth unknown is `ln Δα` instead of `Δα` (with a rate factor: the
+    /// rate factors are smooth in the log of the rate, so the Newton stays quadratic from a
+    /// wide start), and the factor is evaluated from it with this offset
+    /// ([`RateFactor::log_offset`], no logarithm or power per iterate).
+    log_offset: Option<T>,
 }
 
 impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
@@ -345,24 +347,28 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             return Ok(elastic);
         }
         let mu3 = self.elasticity.mu * 3.0;
-        let guess = if self.is_rate_independent_isothermal() {
+        let log_offset = self.rate.as_ref().map(|r| r.log_offset(inv_dt));
+        // The start Δα and the fourth unknown there (Δα, or ln Δα with a rate factor).
+        let (guess, x4) = if self.is_rate_independent_isothermal() {
             // Radial-return initial guess (exact for Hencky with linear hardening).
-            phi_trial / (mu3 + hardening.slope(start.alpha))
-        } else if self.rate.is_some() {
+            let guess = phi_trial / (mu3 + hardening.slope(start.alpha));
+            (guess, guess)
+        } else if let Some(offset) = log_offset {
             let frozen = Frozen { hardening, start: &start, softening, inv_dt };
-            self.radial_guess(&frozen, &trial, &m_trial, phi_trial)
+            let (g, ln_g) = self.radial_guess(&frozen, &trial, &m_trial, phi_trial, offset.re());
+            (T::from(g), T::from(ln_g))
         } else {
             // Thermal softening only: the radial guess with the softened slope.
-            phi_trial / (mu3 + hardening.slope(start.alpha) * softening)
+            let guess = phi_trial / (mu3 + hardening.slope(start.alpha) * softening);
+            (guess, guess)
         };
-        let log_increment = self.rate.is_some();
         let x0 = [
             eps_trial[0] - m_trial[0] * guess,
             eps_trial[1] - m_trial[1] * guess,
             eps_trial[2] - m_trial[2] * guess,
-            if log_increment { guess.ln() } else { guess },
+            x4,
         ];
-        let step = Step { eps_trial, start: &start, hardening, softening, inv_dt, log_increment };
+        let step = Step { eps_trial, start: &start, hardening, softening, inv_dt, log_offset };
         let mut sys = self.local_system(x0, &step);
         // With dual numbers one Newton step past convergence makes the derivatives exact.
         let mut polish = T::NDERIV > 0;
@@ -432,47 +438,50 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         }
     }
 
-    /// The flow stress after a plastic increment `da` from `alpha_n` with the thermal factor
-    /// `softening`, and its derivative; `inv_dt = 1/Δt` (unused without a rate factor).
-    /// Without rate and thermal factors it is Eq. 10 and its slope, exactly.
-    fn flow(
-        &self,
-        hardening: &Hardening<T>,
-        alpha_n: T,
-        da: T,
-        softening: T,
-        inv_dt: f64,
-    ) -> Flow<T> {
-        let (y, slope) = hardening.value_and_slope(alpha_n + da);
+    /// The flow stress after a plastic increment `da` (`x4` the fourth unknown, `ln da` with a
+    /// log offset) of `step`, and its derivative by `da`. Without rate and thermal factors it
+    /// is Eq. 10 and its slope, exactly.
+    fn flow(&self, step: &Step<T>, da: T, x4: T) -> Flow<T> {
+        let (y, slope) = step.hardening.value_and_slope(step.start.alpha + da);
         if self.is_rate_independent_isothermal() {
             return Flow { stress: y, d_delta_alpha: slope };
         }
-        let (r, dr) = match &self.rate {
-            Some(rate) => rate.value_and_slope(da * inv_dt),
-            None => (T::from(1.0), T::from(0.0)),
+        // dR/dΔα: from the slope in the rate, or from the slope in ln Δα divided by Δα.
+        let (r, dr) = match (&self.rate, step.log_offset) {
+            (Some(rate), Some(offset)) => {
+                let (r, dr_log) = rate.value_and_log_slope(x4, offset);
+                (r, dr_log / da)
+            }
+            (Some(rate), None) => {
+                let (r, dr) = rate.value_and_slope(da * step.inv_dt);
+                (r, dr * step.inv_dt)
+            }
+            (None, _) => (T::from(1.0), T::from(0.0)),
         };
-        Flow { stress: y * r * softening, d_delta_alpha: (slope * r + y * dr * inv_dt) * softening }
+        let softening = step.softening;
+        Flow { stress: y * r * softening, d_delta_alpha: (slope * r + y * dr) * softening }
     }
 
-    /// Start of a rate-dependent return: the Δα of the radial return with the hardening
+    /// Start of a rate-dependent return: `(Δα, ln Δα)` of the radial return with the hardening
     /// linearised at the start of the step, `f(g) = φ_trial − m·D·m g − Θ[(y + y' g)·R(g/Δt) −
     /// y] = 0` (`m·D·m` = `∂q/∂ε` along the flow direction at the trial state, 3μ for Hencky;
-    /// `y`, `y'`, `Θ` at `α_n`, `T_n`). Newton in `ln g` (the rate factors are smooth in the log
-    /// of the rate), safeguarded by the bracket `(0, hi]` with `hi` the smaller of the two roots
-    /// that drop one of the terms, `φ_trial / (m·D·m + y'Θ)` and `Δt R⁻¹(1 + φ_trial/(yΘ))`
-    /// (both above the root). It starts from the previous step's rate, `g = α̇_n Δt`, when that
-    /// lies in the bracket (a warm start: one or two iterations), else from `hi`. On the real
-    /// parts only: the local Newton that follows solves the full return and makes the
-    /// derivatives exact.
+    /// `y`, `y'`, `Θ` at `α_n`, `T_n`; `offset` = [`RateFactor::log_offset`]). Newton in `ln g`
+    /// (the rate factors are smooth in the log of the rate), safeguarded by a bracket `(0, hi]`.
+    /// It starts from the previous step's rate, `g = α̇_n Δt`, when that lies below `φ_trial /
+    /// (m·D·m + y'Θ)` (above the root; a warm start, one or two iterations); else from the
+    /// smaller of that and `Δt R⁻¹(1 + φ_trial/(yΘ))` (also above the root). On the real parts
+    /// only: the local Newton that follows solves the full return and makes the derivatives
+    /// exact.
     fn radial_guess(
         &self,
         frozen: &Frozen<T>,
         trial: &PrincipalStress<T>,
         m_trial: &[T; 3],
         phi_trial: T,
-    ) -> T {
+        offset: f64,
+    ) -> (f64, f64) {
         let Some(rate) = self.rate.as_ref().map(RateFactor::re) else {
-            return T::from(0.0);
+            return (0.0, f64::NEG_INFINITY);
         };
         let (y, slope) = frozen.hardening.re().value_and_slope(frozen.start.alpha.re());
         let (phi, theta, inv_dt) = (phi_trial.re(), frozen.softening.re(), frozen.inv_dt);
@@ -484,34 +493,44 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             }
         }
         let (slope, y) = ((slope * theta).max(0.0), y * theta);
-        let mut hi = (phi / (mdm + slope)).min(rate.inverse(1.0 + phi / y) / inv_dt);
+        let mut hi = phi / (mdm + slope);
         let warm = frozen.start.rate / inv_dt;
-        let mut lo = 0.0;
-        let mut g = if warm > 0.0 && warm < hi { warm } else { hi };
+        let mut g = if warm > 0.0 && warm < hi {
+            warm
+        } else {
+            hi = hi.min(rate.inverse(1.0 + phi / y) / inv_dt);
+            hi
+        };
+        let (mut lo, mut ln_g) = (0.0, g.ln());
         for _ in 0..GUESS_MAX_ITERATIONS {
-            let (r, dr) = rate.value_and_slope(g * inv_dt);
+            let (r, dr_log) = rate.value_and_log_slope(ln_g, offset);
             let f = phi - mdm * g - (y + slope * g) * r + y;
             if f > 0.0 {
                 lo = g;
             } else {
                 hi = g;
             }
-            // df/d(ln g) = −g (m·D·m + y'Θ R + (y + y' g)Θ R'/Δt).
-            let step = (f / (g * (mdm + slope * r + (y + slope * g) * dr * inv_dt))).min(30.0);
+            // df/d(ln g) = −g (m·D·m + y'Θ R) − (y + y' g)Θ dR/d(ln g).
+            let step = (f / (g * (mdm + slope * r) + (y + slope * g) * dr_log)).min(30.0);
             let next = g * step.exp();
             // (At a bracket end is allowed: below α̇0 the Johnson–Cook problem is linear and
             // its start `hi` is the root.)
             let newton = next >= lo && next <= hi;
-            let next = if newton { next } else { 0.5 * (lo + hi) };
+            let (next, ln_next) = if newton {
+                (next, ln_g + step)
+            } else {
+                let mid = 0.5 * (lo + hi);
+                (mid, mid.ln())
+            };
             let done = (newton && step.abs() <= GUESS_STEP)
                 || (next - g).abs() <= GUESS_TOLERANCE * g
                 || hi - lo <= GUESS_TOLERANCE * hi;
-            g = next;
+            (g, ln_g) = (next, ln_next);
             if done {
                 break;
             }
         }
-        T::from(g)
+        (g, ln_g)
     }
 
     /// Consistent tangent `∂τ_i/∂ε_trial,j` (Pa) of a converged update `state` that started
@@ -532,7 +551,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         let inv_dt = if self.rate.is_some() { dt.recip() } else { 0.0 };
         // The Jacobian does not depend on ε_trial; any value serves (∂R/∂ε_trial = −I).
         let eps_trial = &state.eps;
-        let step = Step { eps_trial, start, hardening, softening, inv_dt, log_increment: false };
+        let step = Step { eps_trial, start, hardening, softening, inv_dt, log_offset: None };
         let sys = self.local_system(x, &step);
         let zero = T::from(0.0);
         let mut deps = [[zero; 3]; 3]; // deps[i][j] = ∂ε_i/∂ε_trial,j
@@ -565,7 +584,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             for k in 0..4 {
                 x[k] -= delta[k] * scale;
             }
-            if step.log_increment || x[3].re() >= 0.0 {
+            if step.log_offset.is_some() || x[3].re() >= 0.0 {
                 let next = self.local_system(x, step);
                 if next.norm <= sys.norm || next.norm < RETURN_TOLERANCE {
                     return Some(next);
@@ -581,11 +600,11 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// `Y` (Eq. 10 for the paper's law).
     fn local_system(&self, x: [T; 4], step: &Step<T>) -> LocalSystem<T> {
         let eps = [x[0], x[1], x[2]];
-        let da = if step.log_increment { x[3].exp() } else { x[3] };
+        let da = if step.log_offset.is_some() { x[3].exp() } else { x[3] };
         let stress = self.elasticity.principal_stress(&eps);
         let d = &stress.moduli;
         let (q, m) = von_mises_flow(&stress.tau);
-        let flow = self.flow(step.hardening, step.start.alpha, da, step.softening, step.inv_dt);
+        let flow = self.flow(step, da, x[3]);
         let scale = (self.elasticity.mu * 3.0).recip();
         let zero = T::from(0.0);
         // ∂m/∂ε = N·D with N = [(3/2)(I − 11ᵀ/3) − m mᵀ] / q.
@@ -607,11 +626,11 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
                 // ∂q/∂ε_j = Σ_i m_i D_ij
                 jacobian[3][j] += m[i] * d[i][j] * scale;
             }
-            jacobian[i][3] = if step.log_increment { m[i] * da } else { m[i] };
+            jacobian[i][3] = if step.log_offset.is_some() { m[i] * da } else { m[i] };
         }
         residual[3] = (q - flow.stress) * scale;
         jacobian[3][3] = -flow.d_delta_alpha * scale;
-        if step.log_increment {
+        if step.log_offset.is_some() {
             // ∂/∂ln Δα = Δα ∂/∂Δα
             jacobian[3][3] *= da;
         }

@@ -232,7 +232,7 @@ fn warm_started_return_gives_the_cold_started_stress_and_stays_quadratic() {
         let law = p.principal_law().unwrap();
         let name = format!("{:?}, {:?}", p.elastic_law, p.rate_law);
         let (mut eps, mut warm) = ([0.0; 3], at(0.0));
-        let (mut worst, mut iterations) = (0.0_f64, [0usize; 2]);
+        let (mut worst, mut iterations, mut plastic) = (0.0_f64, [0usize; 2], 0);
         for step in 0..3000 {
             let trial: [f64; 3] = std::array::from_fn(|i| eps[i] + 1e-5 * direction[i]);
             let mut trace = Vec::new();
@@ -253,6 +253,7 @@ fn warm_started_return_gives_the_cold_started_stress_and_stays_quadratic() {
                 cold.delta_alpha
             );
             if out.delta_alpha > 0.0 {
+                plastic += 1;
                 iterations[0] += out.iterations;
                 iterations[1] += cold.iterations;
                 // Quadratic in the asymptotic range, as from a cold start: the unknown is ln Δα,
@@ -267,12 +268,14 @@ fn warm_started_return_gives_the_cold_started_stress_and_stays_quadratic() {
             warm.rate = out.delta_alpha / dt;
         }
         println!(
-            "{name}: warm vs cold stress within {worst:.1e} of q; local Newton iterations {} warm, {} cold over 3000 steps (α = {:.4})",
+            "{name}: warm vs cold stress within {worst:.1e} of q; local Newton iterations {} warm, {} cold over {plastic} plastic steps (α = {:.4})",
             iterations[0], iterations[1], warm.alpha
         );
         assert!(worst < 1e-10, "{name}: {worst:e}");
         assert!(warm.alpha > 0.01, "{name}: the steps must be plastic, α = {}", warm.alpha);
-        assert!(iterations[0] <= iterations[1], "{name}: {iterations:?}");
+        // One local iteration per step, as the paper's law takes from its radial guess (the
+        // warm start's pre-solve stops earlier than the cold one's, which can leave none).
+        assert!(iterations[0] <= plastic, "{name}: {iterations:?} in {plastic} steps");
     }
 }
 
