@@ -10,7 +10,9 @@
 //!
 //! The flow stress `Y = y(α)·R(α̇)·Θ(T)` of [`super::hardening`] takes the place of `y(α)`:
 //! beyond the paper, the rate factor `R` sees the plastic strain rate of the step, `α̇ = Δα/Δt`,
-//! with Δα the unknown of the local Newton (consistent, not lagged); the thermal factor `Θ`
+//! with Δα the unknown of the local Newton (consistent, not lagged; it starts from a scalar
+//! radial pre-solve that begins at the previous step's plastic rate, [`History::rate`]); the
+//! thermal factor `Θ`
 //! sees the temperature at the start of the step (an isothermal split, as explicit codes do:
 //! over one step the temperature changes by `β q Δα / (ρ c_p)`, about 1e-3 K in the SHPB
 //! model), and the point heats up by that amount after the return. Without either factor the
