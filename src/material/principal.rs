@@ -12,10 +12,9 @@
 //! beyond the paper, the rate factor `R` sees the plastic strain rate of the step, `α̇ = Δα/Δt`,
 //! with Δα the unknown of the local Newton (consistent, not lagged; it starts from a scalar
 //! radial pre-solve that begins at the previous step's plastic rate, [`History::rate`]); the
-//! thermal factor `Θ`
-//! sees the temperature at the start of the step (an isothermal split, as explicit codes do:
-//! over one step the temperature changes by `β q Δα / (ρ c_p)`, about 1e-3 K in the SHPB
-//! model), and the point heats up by that amount after the return. Without either factor the
+//! thermal factor `Θ` sees the temperature at the start of the step (an isothermal split, as
+//! explicit codes do: over one step the temperature changes by `β q Δα / (ρ c_p)`, about 1e-3 K
+//! in the SHPB model), and the point heats up by that amount after the return. Without either factor the
 //! return is the paper's, operation for operation.
 //!
 //! Everything here is generic over the scalar `T` (`f64` in the solver, `num_dual` dual
