@@ -15,6 +15,11 @@ pub const REFERENCE_CORNERS: [[f64; 3]; 8] = [
     [-1.0, 1.0, 1.0],
 ];
 
+/// The 6 faces of the brick as the corners on them (ξ = −1, ξ = 1, η = −1, η = 1, ζ = −1,
+/// ζ = 1 of [`REFERENCE_CORNERS`]).
+pub const FACES: [[usize; 4]; 6] =
+    [[0, 3, 4, 7], [1, 2, 5, 6], [0, 1, 4, 5], [2, 3, 6, 7], [0, 1, 2, 3], [4, 5, 6, 7]];
+
 /// The 8 points of the 2×2×2 Gauss–Legendre rule on [−1, 1]³ (all weights 1). It integrates
 /// polynomials of degree ≤ 3 per direction exactly, hence the trilinear brick's Jacobian
 /// determinant (degree ≤ 2 per direction) and so its volume.

@@ -10,7 +10,8 @@
 //!
 //! [`Contact`] holds the planes, the law and the attachment of every (point, plane) pair, and
 //! applies the forces of one step ([`Contact::apply`]); [`ContactPoints`] says whether the
-//! material points or their CPDI corners come into contact, and is the one place that shares
+//! material points, their CPDI corners or their domains' face centres come into contact, and is
+//! the one place that shares
 //! the penalty among a domain's corners (for the force and for the stable time step alike).
 //!
 //! A plane either moves as prescribed ([`RigidPlane::origin`]) or, with an [`ImpedanceDrive`],
@@ -18,6 +19,7 @@
 //! contact force, solved together with the penalty forces in every step ([`impedance_step`]).
 
 use super::cpdi::CpdiDomain;
+use crate::mesh::hex;
 use super::particles::Particles;
 use nalgebra::{Matrix3, Unit, Vector3};
 use rayon::prelude::*;
@@ -106,39 +108,52 @@ pub enum ContactPoints {
     /// The material points (domain centroids), as in the seed paper; the penalty force acts on
     /// the point and reaches the grid through its CPDI shape functions.
     MaterialPoints,
-    /// The 8 CPDI corners of each domain (the default); each corner's force acts at the corner
-    /// (through the grid shape functions there) with a quarter of the point's penalty
-    /// stiffness, so a domain face in contact has the point's stiffness.
-    #[default]
+    /// The 8 CPDI corners of each domain; each corner's force acts at the corner (through the
+    /// grid shape functions there) with a quarter of the point's penalty stiffness, so a domain
+    /// face in contact has the point's stiffness. A tilted face presses with its leading
+    /// corners only, so the planes resist the rotation of the domains at the rim.
     Corners,
+    /// The centres of the 6 faces of each domain (the default): a face in contact has the
+    /// point's stiffness at its centre, and its force is shared equally by its 4 corners. The
+    /// planes act on the specimen's surface as with corners, but a face may tilt about its
+    /// centre without loading one corner, as the surface of the continuum may.
+    #[default]
+    Faces,
 }
 
 impl ContactPoints {
-    /// Contact points per material point: 1 or 8.
+    /// Contact points per material point: 1, 8 or 6.
     pub fn per_domain(self) -> usize {
         match self {
             ContactPoints::MaterialPoints => 1,
             ContactPoints::Corners => 8,
+            ContactPoints::Faces => 6,
         }
     }
 
-    /// The share of a material point's penalty stiffness that one contact point carries: 1, or
-    /// a quarter per corner (the four corners of a face make the point's stiffness).
+    /// The share of a material point's penalty stiffness that one contact point carries: 1 for
+    /// a point or a face, a quarter per corner (the four corners of a face make the point's
+    /// stiffness).
     pub fn penalty_share(self) -> f64 {
         match self {
-            ContactPoints::MaterialPoints => 1.0,
+            ContactPoints::MaterialPoints | ContactPoints::Faces => 1.0,
             ContactPoints::Corners => 0.25,
         }
     }
 
-    /// The share of a material point's mass that moves with one contact point: 1, or an
-    /// eighth per corner.
+    /// The share of a material point's mass that moves with one contact point: all of it, an
+    /// eighth per corner, or half per face (its 4 corners).
     pub fn mass_share(self) -> f64 {
-        1.0 / self.per_domain() as f64
+        match self {
+            ContactPoints::MaterialPoints => 1.0,
+            ContactPoints::Corners => 0.125,
+            ContactPoints::Faces => 0.5,
+        }
     }
 
     /// Stable time step of one contact point of a material point of mass `point_mass` (kg) on
-    /// its penalty spring, `2 sqrt(m_c / κ_c)` with the shares above, s.
+    /// its penalty spring, `2 sqrt(m_c / κ_c)` with the shares above, s (the same for corners
+    /// and faces: `2 sqrt(m / 2κ)`).
     pub fn penalty_time_step(self, point_mass: f64, penalty: f64) -> f64 {
         2.0 * (self.mass_share() * point_mass / (self.penalty_share() * penalty)).sqrt()
     }
@@ -266,28 +281,35 @@ struct PassContext<'a> {
     reach: &'a [Option<f64>],
     law: PenaltyLaw,
     nc: usize,
-    on_corners: bool,
+    points: ContactPoints,
     g: Vector3<f64>,
 }
 
 impl PassContext<'_> {
     /// The contact points of a point at `x` with deformation `def_grad` and `domain`: its 8
-    /// corners, or the point itself (in slot 0).
+    /// corners, its 6 face centres (slots 0–5), or the point itself (slot 0).
     fn contact_points(
         &self,
         x: &Vector3<f64>,
         def_grad: &Matrix3<f64>,
         domain: &CpdiDomain,
     ) -> [Vector3<f64>; 8] {
-        if self.on_corners {
-            domain.offsets.map(|d| x + def_grad * d)
-        } else {
-            [*x; 8]
+        match self.points {
+            ContactPoints::MaterialPoints => [*x; 8],
+            ContactPoints::Corners => domain.offsets.map(|d| x + def_grad * d),
+            ContactPoints::Faces => {
+                let mut centres = [*x; 8];
+                for (centre, face) in centres.iter_mut().zip(&hex::FACES) {
+                    let offset: Vector3<f64> = face.iter().map(|&a| domain.offsets[a]).sum();
+                    *centre = x + def_grad * (offset * 0.25);
+                }
+                centres
+            }
         }
     }
 
-    /// The point's external force: body force plus its pair forces (on the point, or per
-    /// corner).
+    /// The point's external force: body force plus its pair forces (on the point, per corner,
+    /// or per face shared equally by its 4 corners).
     fn totals(
         &self,
         mass: f64,
@@ -297,10 +319,20 @@ impl PassContext<'_> {
     ) {
         *f_ext = self.g * mass;
         let (nc, planes) = (self.nc, self.planes.len());
-        if self.on_corners {
-            *f_corner = std::array::from_fn(|a| (0..planes).map(|k| forces[k * nc + a]).sum());
-        } else {
-            *f_ext += forces.iter().sum::<Vector3<f64>>();
+        match self.points {
+            ContactPoints::MaterialPoints => *f_ext += forces.iter().sum::<Vector3<f64>>(),
+            ContactPoints::Corners => {
+                *f_corner = std::array::from_fn(|a| (0..planes).map(|k| forces[k * nc + a]).sum());
+            }
+            ContactPoints::Faces => {
+                *f_corner = [Vector3::zeros(); 8];
+                for k in 0..planes {
+                    for (f, face) in hex::FACES.iter().enumerate() {
+                        let share = forces[k * nc + f] * 0.25;
+                        face.iter().for_each(|&a| f_corner[a] += share);
+                    }
+                }
+            }
         }
     }
 }
@@ -435,7 +467,7 @@ impl Contact {
             reach: &self.reach,
             law,
             nc,
-            on_corners: self.points == ContactPoints::Corners,
+            points: self.points,
             g,
         };
         let (x, def_grad, domain, mass) = (&p.x, &p.def_grad, &p.domain, &p.mass);

@@ -28,7 +28,7 @@ pub struct Particles {
     pub state: Vec<PointState>,
     /// External (contact and body) force on each point this step, N.
     pub external_force: Vec<Vector3<f64>>,
-    /// External force on each domain corner this step (corner contact), N; it acts at the
+    /// External force on each domain corner this step (face or corner contact), N; it acts at the
     /// corner rather than through the point's shape functions.
     pub corner_force: Vec<[Vector3<f64>; 8]>,
 }

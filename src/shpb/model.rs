@@ -102,8 +102,9 @@ pub struct StableTimeStep {
 /// G5: a return map that does not converge, −2.4 % in f_i) while 0.5 is stable everywhere.
 pub const GRID_SAFETY: f64 = 0.5;
 /// Safety factor on the penalty limit 2√(m/κ) (the exact bound of a point on its spring) for
-/// corner contact and `safety = "auto"`: 0.9 is within 0.04 % of dt = 5e-9 s on B0–B5
-/// (studies/stability.toml), stable up to 1.0 on B3/G3 and B5/G4.
+/// face or corner contact and `safety = "auto"`: 0.9 is within 0.04 % of dt = 5e-9 s on B0–B5
+/// (studies/stability.toml, corners), stable up to 1.0 on B3/G3 and B5/G4; with faces (the same
+/// spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
 pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
 /// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
 /// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
@@ -123,7 +124,7 @@ impl StableTimeStep {
             return safety * self.limit();
         }
         let penalty_safety = match points {
-            ContactPoints::Corners => CORNER_PENALTY_SAFETY,
+            ContactPoints::Corners | ContactPoints::Faces => CORNER_PENALTY_SAFETY,
             ContactPoints::MaterialPoints => POINT_PENALTY_SAFETY,
         };
         (GRID_SAFETY * self.grid).min(penalty_safety * self.penalty)

@@ -244,6 +244,7 @@ pub fn picture_title(case: &Case) -> String {
         .map_or(case.specimen.mesh.clone(), |n| n.to_string_lossy().into_owned());
     let points = match case.contact.points {
         crate::mpm::ContactPoints::Corners => "corners",
+        crate::mpm::ContactPoints::Faces => "faces",
         crate::mpm::ContactPoints::MaterialPoints => "material points",
     };
     format!("{}: {mesh} on {grid}, μ = {}, contact on {points}", case.name, case.contact.friction)
