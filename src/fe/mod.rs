@@ -154,6 +154,13 @@ struct Block {
     grading: [f64; 2],
 }
 
+/// Inner radius of the section over the specimen's radius. CalculiX's surface-to-surface
+/// contact does not act on a slave face that touches the axis: with the section starting at
+/// r = 0 the nodes of the first face sank into the platen (77 µm at μ = 0.2, 150 µs), unloaded.
+/// Starting at r = R/200 with u_r = 0 there (a pin of 0.0025 % of the face's area) keeps the
+/// whole face in contact; f_i changed by +0.12 % at μ = 0.2.
+const AXIS_GAP: f64 = 5e-3;
+
 /// The fraction of a block's length at element boundary `k` of `n`, the element sizes
 /// shrinking geometrically to `1 / grading` of the first at the far end.
 fn graded(k: usize, n: usize, grading: f64) -> f64 {
@@ -233,12 +240,13 @@ impl FeModel {
         let half_height = case.specimen.height / 2.0;
         let nr = options.radial_elements;
         let ny = ((nr as f64 * half_height / radius).round() as usize).max(1);
+        let inner = AXIS_GAP * radius;
         let specimen = Block {
             first: 1,
             nx: nr,
             ny,
-            origin: [0.0, 0.0],
-            size: [radius, half_height],
+            origin: [inner, 0.0],
+            size: [radius - inner, half_height],
             grading: [options.grading; 2],
         };
         let thickness = half_height / ny as f64;
