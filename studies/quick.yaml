@@ -14,5 +14,5 @@ base:
     history_interval: 1.0e-7   # s
     snapshots: 0
 sweep:
-  contact.points: [corners, material_points]
+  contact.points: [faces, material_points]
   specimen.mesh: [B0, B1]

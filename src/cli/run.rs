@@ -11,10 +11,11 @@ use std::time::Instant;
 /// The case file (TOML, or YAML with the same keys) describes the specimen, grid, material,
 /// loading, contact, time step and output; every key is optional and defaults to the seed
 /// paper's reference case (B5 on G4, μ = 0.1, v = 10.6476 m/s, 150 µs, dt = 5e-9 s) with contact
-/// on the CPDI corners ([contact] points = "corners": the planes act on the specimen's faces,
-/// f_i = σA, converged on the paper's meshes); points = "material_points" is the paper's contact
-/// of the domain centroids, which studies/paper.toml sets. See studies/paper.toml for every key
-/// with its unit.
+/// on the centres of the domains' faces ([contact] points = "faces": the planes act on the
+/// specimen's surface, f_i = σA, within 1 % of the finite-element referee with and without
+/// friction); points = "corners" puts it on the CPDI corners (too stiff once friction barrels the
+/// rim) and points = "material_points" is the paper's contact of the domain centroids, which
+/// studies/paper.toml sets. See studies/paper.toml for every key with its unit.
 ///
 /// Outputs in DIR: history.csv (time_s, f_i_N, f_t_N, f_a_N, displacement_m, height_m,
 /// kinetic_energy_J, max_radius_m, elastic_energy_J, plastic_dissipation_J, contact_energy_J,

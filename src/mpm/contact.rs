@@ -19,8 +19,8 @@
 //! contact force, solved together with the penalty forces in every step ([`impedance_step`]).
 
 use super::cpdi::CpdiDomain;
-use crate::mesh::hex;
 use super::particles::Particles;
+use crate::mesh::hex;
 use nalgebra::{Matrix3, Unit, Vector3};
 use rayon::prelude::*;
 

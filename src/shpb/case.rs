@@ -179,10 +179,12 @@ pub struct ContactSpec {
     pub friction: f64,
     /// Penalty stiffness κ per material point, N/m, or `"auto"` (see `shpb::model`).
     pub penalty: AutoOr<f64>,
-    /// `"corners"` (the default: contact of the 8 CPDI corners of each domain, so the planes
-    /// act on the specimen's faces; converged on the paper's meshes and grids, f_i = σA) or
-    /// `"material_points"` (the paper: contact of the domain centroids, with a mesh-dependent
-    /// onset and f_i = σV/H).
+    /// `"faces"` (the default: contact of the centres of each domain's faces, so the planes act
+    /// on the specimen's surface, f_i = σA, and a face may tilt about its centre; within 1 % of
+    /// the CalculiX referee at every μ), `"corners"` (the 8 CPDI corners of each domain: the same
+    /// without friction, but a tilted face presses with its leading corners, 4–6 % too strong
+    /// once friction barrels the rim) or `"material_points"` (the paper: contact of the domain
+    /// centroids, with a mesh-dependent onset and f_i = σV/H).
     pub points: ContactPoints,
 }
 
@@ -191,7 +193,7 @@ impl Default for ContactSpec {
         Self {
             friction: 0.1,
             penalty: AutoOr::Auto(AutoKeyword::Auto),
-            points: ContactPoints::Corners,
+            points: ContactPoints::Faces,
         }
     }
 }

@@ -29,12 +29,12 @@ fn empty_file_is_the_paper_case_with_corner_contact_and_paper_studies_use_points
     assert_eq!(c.loading.end_time, 150e-6);
     assert_eq!(c.time.dt, AutoOr::Value(5e-9));
     assert_eq!(c.material.yield_stress, 625.95e6);
-    // The default contact is on the corners; studies/paper.toml (the paper) sets the points.
-    assert_eq!(c.contact.points, ContactPoints::Corners);
+    // The default contact is on the face centres; studies/paper.toml (the paper) sets the points.
+    assert_eq!(c.contact.points, ContactPoints::Faces);
     let paper = Case::from_path(Path::new("studies/paper.toml")).expect("paper.toml");
     assert_eq!(paper.contact.points, ContactPoints::MaterialPoints);
     let mut paper_with_default_contact = paper.clone();
-    paper_with_default_contact.contact.points = ContactPoints::Corners;
+    paper_with_default_contact.contact.points = ContactPoints::Faces;
     assert_eq!(paper_with_default_contact, empty);
     for study in ["friction", "mesh-convergence", "grid-convergence"] {
         let path = format!("studies/{study}.toml");

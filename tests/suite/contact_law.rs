@@ -46,7 +46,8 @@ fn tilted_cube_on_floor(
     use shpb_study::mpm::{Contact, Particles, PenaltyLaw, RigidPlane};
     let a = 1e-3;
     let mesh = crate::common::box_mesh([1, 1, 1], [a, a, a], 0.0);
-    let mut p = Particles::from_mesh(&mesh, &NeoHooke::from_young(200e9, 0.3, 7800.0)).expect("cube");
+    let mut p =
+        Particles::from_mesh(&mesh, &NeoHooke::from_young(200e9, 0.3, 7800.0)).expect("cube");
     let rotation = Rotation3::from_axis_angle(&Vector3::z_axis(), tilt).into_inner();
     p.def_grad[0] = rotation;
     // The lowest face's centre sits at −a/2 along the rotated y axis from the centroid.
@@ -75,7 +76,11 @@ fn a_tilted_face_presses_with_the_penetration_of_its_centre() {
     for tilt in [0.0, 1e-3, 0.01, 0.05] {
         let (total, corners) = tilted_cube_on_floor(ContactPoints::Faces, tilt, depth);
         let expected = kappa * depth;
-        assert!((total.y - expected).abs() < 1e-9 * expected, "tilt {tilt}: {} vs κδ {expected}", total.y);
+        assert!(
+            (total.y - expected).abs() < 1e-9 * expected,
+            "tilt {tilt}: {} vs κδ {expected}",
+            total.y
+        );
         let loaded: Vec<_> = corners.iter().filter(|f| f.norm() > 0.0).collect();
         assert_eq!(loaded.len(), 4, "tilt {tilt}: the face's 4 corners share its force");
         for f in loaded {
@@ -86,7 +91,11 @@ fn a_tilted_face_presses_with_the_penetration_of_its_centre() {
         let lead = depth + 0.5 * a * tilt.sin();
         let trail = (depth - 0.5 * a * tilt.sin()).max(0.0);
         let exact = 0.5 * kappa * (lead + trail);
-        assert!((on_corners.y - exact).abs() < 1e-6 * exact, "tilt {tilt}: {} vs {exact}", on_corners.y);
+        assert!(
+            (on_corners.y - exact).abs() < 1e-6 * exact,
+            "tilt {tilt}: {} vs {exact}",
+            on_corners.y
+        );
         if tilt >= 0.01 {
             assert!(on_corners.y > 1.5 * expected, "tilt {tilt}: corners {}", on_corners.y);
         }

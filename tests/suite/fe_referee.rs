@@ -86,15 +86,15 @@ fn frictionless_referee_follows_the_homogeneous_j2_solution() {
     eprintln!("frictionless referee: f_i within {force:.4}, radius within {barrel:.4}");
 }
 
-/// The tool's final f_i and largest material-point radius for `case` on B1/G3 with corner
-/// contact, and the initial largest radius.
+/// The tool's final f_i and largest material-point radius for `case` on B3/G3 with contact on
+/// the face centres (the default), and the initial largest radius.
 fn mpm_final(case: &Case) -> (f64, f64, f64) {
     let mut case = case.clone();
-    case.specimen.mesh = "B1".into();
+    case.specimen.mesh = "B3".into();
     case.grid.preset = "G3".into();
-    case.contact.points = ContactPoints::Corners;
+    case.contact.points = ContactPoints::Faces;
     case.time.dt = AutoOr::Auto(AutoKeyword::Auto);
-    let mesh = specimen_mesh("B1", case.specimen.diameter, case.specimen.height).expect("mesh");
+    let mesh = specimen_mesh("B3", case.specimen.diameter, case.specimen.height).expect("mesh");
     let mut m = ShpbModel::new(&case, &mesh).expect("case");
     let r0 = model::max_radius(&m.solver.particles);
     model::run(&mut m, |_| {}).expect("stable run");
@@ -122,16 +122,16 @@ fn friction_force_and_barrel_agree_with_the_referee() {
         radius / r0 - 1.0
     );
     // The tolerance (README, "Friction against a finite-element referee"): the referee's 8-element
-    // mesh is within 0.1 % of its 16-element mesh and within 0.6 % of its own 100-increment run,
+    // mesh is within 0.1 % of its 16-element mesh and within 0.4 % of its own 100-increment run,
     // and 1.3 % below the J2 force without friction (the Cauchy against the Kirchhoff yield
-    // stress); the tool's corner contact on B1–B5 spreads by 3 % at μ = 0.1 and overshoots the
-    // referee at μ = 0.35 by 4–6 % on B1–B3 (measured here: +4.0 %), 1.3 % on B5/G4. 6 % holds
-    // the coarse tool's known excess and fails if friction's effect grows or vanishes.
+    // stress); face contact on B3/G3 is within 0.8 % of the 100-increment referee at every μ
+    // from 0 to 0.5, and B3/G3 → B5/G4 moves it by 2 % at μ = 0.35 (the tool's own mesh
+    // dependence near the folding rim). 2.5 % holds both; corner contact (+6.1 % here) fails it.
     assert!(
-        force.abs() < 0.06,
+        force.abs() < 0.025,
         "f_i = {f_i:.0} N against the referee's {:.0} N ({force:+.4})",
         last.f_i_N
     );
-    // Measured +1.8 %.
+    // Measured +1.6 % (the largest material-point radius, half an element inside the surface).
     assert!(barrel.abs() < 0.05, "radius growth {barrel:+.3} off the referee's {r_fe:.4}");
 }

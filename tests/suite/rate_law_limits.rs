@@ -10,6 +10,7 @@ use crate::common::lcg;
 use nalgebra::Matrix3;
 use shpb_study::material::{uniaxial_curve, MaterialParams, RateLaw, UniaxialLoading};
 use shpb_study::mesh::specimen_mesh;
+use shpb_study::mpm::ContactPoints;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr};
 use shpb_study::shpb::model::{self, ShpbModel};
 use shpb_study::shpb::{Case, HistoryRow};
@@ -52,6 +53,8 @@ fn forces(material: &MaterialParams) -> Vec<(usize, HistoryRow)> {
     case.time.dt = AutoOr::Auto(AutoKeyword::Auto);
     // The safety factor the fixture was written with (main's default became "auto" since).
     case.time.safety = AutoOr::Value(0.5);
+    // And the contact it was written with (the default became face contact since).
+    case.contact.points = ContactPoints::Corners;
     case.material = material.clone();
     let mesh =
         specimen_mesh(&case.specimen.mesh, case.specimen.diameter, case.specimen.height).unwrap();

@@ -54,6 +54,7 @@ fn window_mean(w: &[&(HistoryRow, Matrix3<f64>, f64)]) -> (HistoryRow, Matrix3<f
 }
 
 /// Worst relative deviations over the plastic part of a frictionless run.
+#[derive(Debug)]
 struct Deviations {
     /// |f_a / σA0 − 1|
     f_a: f64,
@@ -157,18 +158,25 @@ fn frictionless_compression_follows_the_homogeneous_j2_solution() {
 }
 
 #[test]
-fn corner_contact_gives_f_i_equal_to_sigma_times_area() {
-    // Contact on the CPDI corners: the planes act on the specimen's faces, so V / H = A and
-    // f_i = σ A of the homogeneous solution, and the end layers are loaded at the faces, so
-    // even B1 on G3 meets 1 % (measured: f_a 0.05 %, f_i 0.3 %, f_i − f_t 0.4 %). The mean
-    // temperature of the adiabatic heating follows the homogeneous β∫y dα/(ρ c_p) within 2 %
-    // (measured 0.2 %).
-    let d = frictionless_deviations("B1", ContactPoints::Corners);
-    assert!(d.f_a < 0.01, "f_a deviates {}", d.f_a);
-    assert!(d.temperature < 0.02, "the mean temperature rise deviates {}", d.temperature);
-    assert!(d.f_i_area < 0.01, "f_i deviates from σA by {}", d.f_i_area);
-    assert!(d.equilibrium < 0.01, "f_i and f_t differ by {}", d.equilibrium);
-    assert!(d.lateral < 0.05, "lateral stretch deviates {}", d.lateral);
+fn face_and_corner_contact_give_f_i_equal_to_sigma_times_area() {
+    // Contact on the domains' face centres (the default) or on their CPDI corners: the planes
+    // act on the specimen's faces, so V / H = A and f_i = σ A of the homogeneous solution, and
+    // the end layers are loaded at the faces, so even B1 on G3 meets 1 % (measured, corners:
+    // f_a 0.05 %, f_i 0.3 %, f_i − f_t 0.4 %). The mean temperature of the adiabatic heating
+    // follows the homogeneous β∫y dα/(ρ c_p) within 2 % (measured 0.2 %).
+    for points in [ContactPoints::Faces, ContactPoints::Corners] {
+        let d = frictionless_deviations("B1", points);
+        eprintln!("{points:?}: {d:?}");
+        assert!(d.f_a < 0.01, "{points:?}: f_a deviates {}", d.f_a);
+        assert!(
+            d.temperature < 0.02,
+            "{points:?}: the mean temperature rise deviates {}",
+            d.temperature
+        );
+        assert!(d.f_i_area < 0.01, "{points:?}: f_i deviates from σA by {}", d.f_i_area);
+        assert!(d.equilibrium < 0.01, "{points:?}: f_i and f_t differ by {}", d.equilibrium);
+        assert!(d.lateral < 0.05, "{points:?}: lateral stretch deviates {}", d.lateral);
+    }
 }
 
 /// The paper's hardening with a Johnson–Cook rate factor (C = 0.1 above 1 1/s) and
