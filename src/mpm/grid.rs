@@ -48,6 +48,16 @@ pub struct Stencil {
     pub weights: [f64; 8],
 }
 
+/// Where a point sits in the fitted block: the cell's first node and the point's fractional
+/// lattice coordinates in it, from which its [`Stencil`] follows ([`Grid::cell_stencil`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Cell {
+    /// Linear index of the cell's first (lowest) node.
+    pub first: usize,
+    /// Fractional lattice coordinates in the cell, in [0, 1).
+    pub frac: [f64; 3],
+}
+
 /// The active block of a regular lattice.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
@@ -133,24 +143,36 @@ impl Grid {
     /// The trilinear stencil of point `x`, which must lie inside the fitted block.
     #[inline]
     pub fn stencil(&self, x: &Vector3<f64>) -> Stencil {
+        self.cell_stencil(&self.cell(x))
+    }
+
+    /// The cell of point `x`, which must lie inside the fitted block.
+    #[inline]
+    pub fn cell(&self, x: &Vector3<f64>) -> Cell {
         let mut base = [0usize; 3];
-        let mut w = [[0.0; 2]; 3];
+        let mut frac = [0.0; 3];
         for d in 0..3 {
             // Lattice coordinate relative to the block, >= 0 inside it, so truncation is the
             // floor (no libm call).
             let s = x[d] * self.inv_spacing[d] - self.lo[d] as f64;
             // (via i64: one conversion instruction, where f64 -> usize needs a branchy sequence)
             let c = s as i64;
-            let frac = s - c as f64;
+            frac[d] = s - c as f64;
             base[d] = c as usize;
-            w[d] = [1.0 - frac, frac];
         }
         let [_, ny, nz] = self.dims;
-        let first = (base[0] * ny + base[1]) * nz + base[2];
+        Cell { first: (base[0] * ny + base[1]) * nz + base[2], frac }
+    }
+
+    /// The trilinear stencil of a point in `cell` (of this fit of the block).
+    #[inline]
+    pub fn cell_stencil(&self, cell: &Cell) -> Stencil {
+        let w = cell.frac.map(|f| [1.0 - f, f]);
+        let [_, ny, nz] = self.dims;
         let mut st = Stencil { nodes: [0; 8], weights: [0.0; 8] };
         for n in 0..8 {
             let (di, dj, dk) = (n >> 2, (n >> 1) & 1, n & 1);
-            st.nodes[n] = first + (di * ny + dj) * nz + dk;
+            st.nodes[n] = cell.first + (di * ny + dj) * nz + dk;
             st.weights[n] = w[0][di] * w[1][dj] * w[2][dk];
         }
         st

@@ -1,7 +1,7 @@
 //! One explicit time step of Table 3: Update-Stress-Last with leapfrog stepping and lumped mass.
 
 use super::contact::{Contact, TooDeep};
-use super::grid::{Grid, Node, OutsideGrid};
+use super::grid::{Cell, Grid, Node, OutsideGrid};
 use super::particles::Particles;
 use crate::material::{Material, MaterialError};
 use nalgebra::{Matrix3, Vector3};
@@ -97,6 +97,11 @@ pub struct Solver {
     /// Time spent per phase.
     pub timers: PhaseTimes,
     buffers: Vec<Vec<Node>>,
+    /// The cells of every point's 8 corners found by the last particle-to-grid, for the
+    /// grid-to-particle of the same step (the corners do not move in between).
+    corner_cells: Vec<[Cell; 8]>,
+    /// True from a particle-to-grid to the next grid-to-particle, while `corner_cells` holds.
+    cells_current: bool,
 }
 
 impl Solver {
@@ -113,6 +118,8 @@ impl Solver {
             steps: 0,
             timers: PhaseTimes::default(),
             buffers: Vec::new(),
+            corner_cells: Vec::new(),
+            cells_current: false,
         };
         solver.refresh_stress_measures();
         solver
@@ -168,15 +175,17 @@ impl Solver {
         let chunks = rayon::current_num_threads().max(1);
         let chunk_len = p.len().div_ceil(chunks).max(1);
         self.buffers.resize_with(p.len().div_ceil(chunk_len), Vec::new);
+        self.corner_cells.resize(p.len(), [Cell::default(); 8]);
         let grid = &self.grid;
-        self.buffers.par_iter_mut().enumerate().for_each(|(c, buf)| {
+        let cells = self.corner_cells.par_chunks_mut(chunk_len);
+        self.buffers.par_iter_mut().zip(cells).enumerate().for_each(|(c, (buf, cells))| {
             grid.reset_buffer(buf);
-            let end = ((c + 1) * chunk_len).min(p.len());
-            for i in c * chunk_len..end {
-                scatter_point(p, i, grid, buf);
+            for (k, cells) in cells.iter_mut().enumerate() {
+                scatter_point(p, c * chunk_len + k, grid, cells, buf);
             }
         });
         self.grid.reduce(&self.buffers);
+        self.cells_current = true;
         Ok(())
     }
 
@@ -186,18 +195,26 @@ impl Solver {
     pub fn grid_to_particle(&mut self) {
         let (grid, dt) = (&self.grid, self.dt);
         let p = &mut self.particles;
+        // The cells the particle-to-grid of this step found (the points have not moved since);
+        // without one (a test driving this alone) the cells are found here.
+        let cached = std::mem::take(&mut self.cells_current).then_some(&self.corner_cells[..]);
         p.x.par_iter_mut()
             .zip(p.v.par_iter_mut())
             .zip(p.def_grad.par_iter_mut())
             .zip(p.delta_def_grad.par_iter_mut())
             .zip(p.domain.par_iter())
-            .for_each(|((((x, v), f), df), dom)| {
+            .enumerate()
+            .for_each(|(i, ((((x, v), f), df), dom))| {
+                let cells = match cached {
+                    Some(cells) => cells[i],
+                    None => dom.offsets.map(|d| grid.cell(&(*x + *f * d))),
+                };
                 let mut v_half = Vector3::zeros();
                 let mut acc = Vector3::zeros();
                 // Material velocity gradient dF/dt = Σ_a v_a ⊗ g_a0.
                 let mut f_dot = Matrix3::zeros();
                 for a in 0..8 {
-                    let st = grid.stencil(&(*x + *f * dom.offsets[a]));
+                    let st = grid.cell_stencil(&cells[a]);
                     let (mut va, mut aa) = (Vector3::zeros(), Vector3::zeros());
                     for n in 0..8 {
                         let node = &grid.motion[st.nodes[n]];
@@ -266,14 +283,16 @@ fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matri
     tau * f_inv_t * v0
 }
 
-/// Scatter point `i`'s mass, momentum and force to the nodes of its 8 corners (Eq. 7).
+/// Scatter point `i`'s mass, momentum and force to the nodes of its 8 corners (Eq. 7), keeping
+/// the corners' `cells` for the grid-to-particle.
 #[inline]
-fn scatter_point(p: &Particles, i: usize, grid: &Grid, buf: &mut [Node]) {
+fn scatter_point(p: &Particles, i: usize, grid: &Grid, cells: &mut [Cell; 8], buf: &mut [Node]) {
     let (m, x, def_grad, dom) = (p.mass[i], p.x[i], p.def_grad[i], &p.domain[i]);
     let (mv, f_ext, pk) = (p.v[i] * m, p.external_force[i], p.stress_v0_piola[i]);
     let f_corner = &p.corner_force[i];
     for a in 0..8 {
-        let st = grid.stencil(&(x + def_grad * dom.offsets[a]));
+        cells[a] = grid.cell(&(x + def_grad * dom.offsets[a]));
+        let st = grid.cell_stencil(&cells[a]);
         let w = dom.weights[a];
         let force = f_ext * w + f_corner[a] - pk * dom.gradients[a];
         let corner = Node { mass: m * w, momentum: mv * w, force };
