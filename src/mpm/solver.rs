@@ -205,9 +205,13 @@ impl Solver {
             .zip(p.domain.par_iter())
             .enumerate()
             .for_each(|(i, ((((x, v), f), df), dom))| {
+                let found;
                 let cells = match cached {
-                    Some(cells) => cells[i],
-                    None => dom.offsets.map(|d| grid.cell(&(*x + *f * d))),
+                    Some(cells) => &cells[i],
+                    None => {
+                        found = dom.offsets.map(|d| grid.cell(&(*x + *f * d)));
+                        &found
+                    }
                 };
                 let mut v_half = Vector3::zeros();
                 let mut acc = Vector3::zeros();
