@@ -105,12 +105,21 @@ impl Particles {
     /// or deformation is not finite. A parallel min/max reduction: exact, so independent of
     /// the split.
     pub fn corner_bounds(&self) -> [Vector3<f64>; 2] {
+        self.corner_bounds_keeping(&mut Vec::new())
+    }
+
+    /// [`Particles::corner_bounds`], leaving every point's [`Particles::corners`] in `corners`
+    /// (resized to the number of points) for the caller.
+    pub fn corner_bounds_keeping(&self, corners: &mut Vec<[Vector3<f64>; 8]>) -> [Vector3<f64>; 2] {
         use rayon::prelude::*;
-        let (lo, hi, finite) = (0..self.len())
-            .into_par_iter()
-            .map(|p| {
+        corners.resize(self.len(), [Vector3::zeros(); 8]);
+        let (lo, hi, finite) = corners
+            .par_iter_mut()
+            .enumerate()
+            .map(|(p, kept)| {
                 let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for c in self.corners(p) {
+                *kept = self.corners(p);
+                for c in kept.iter() {
                     for d in 0..3 {
                         lo[d] = lo[d].min(c[d]);
                         hi[d] = hi[d].max(c[d]);

@@ -100,6 +100,8 @@ pub struct Solver {
     /// The cells of every point's 8 corners found by the last particle-to-grid, for the
     /// grid-to-particle of the same step (the corners do not move in between).
     corner_cells: Vec<[Cell; 8]>,
+    /// Every point's corner positions `x_a = x_p + F (X_a − X_p)` at the last particle-to-grid, m.
+    corners: Vec<[Vector3<f64>; 8]>,
     /// True from a particle-to-grid to the next grid-to-particle, while `corner_cells` holds.
     cells_current: bool,
 }
@@ -119,6 +121,7 @@ impl Solver {
             timers: PhaseTimes::default(),
             buffers: Vec::new(),
             corner_cells: Vec::new(),
+            corners: Vec::new(),
             cells_current: false,
         };
         solver.refresh_stress_measures();
@@ -165,7 +168,7 @@ impl Solver {
     /// one buffer per thread chunk, reduced in a fixed order.
     fn particle_to_grid(&mut self) -> Result<(), Unstable> {
         let p = &self.particles;
-        let [lo, hi] = p.corner_bounds();
+        let [lo, hi] = p.corner_bounds_keeping(&mut self.corners);
         if !(lo.iter().chain(hi.iter()).all(|v| v.is_finite())) {
             let particle = (0..p.len()).find(|&i| !p.x[i].iter().all(|v| v.is_finite()));
             return Err(Unstable::NonFinite { particle: particle.unwrap_or(0), time: self.time });
@@ -178,10 +181,12 @@ impl Solver {
         self.corner_cells.resize(p.len(), [Cell::default(); 8]);
         let grid = &self.grid;
         let cells = self.corner_cells.par_chunks_mut(chunk_len);
-        self.buffers.par_iter_mut().zip(cells).enumerate().for_each(|(c, (buf, cells))| {
+        let corners = self.corners.par_chunks(chunk_len);
+        let chunks = self.buffers.par_iter_mut().zip(cells).zip(corners).enumerate();
+        chunks.for_each(|(c, ((buf, cells), corners))| {
             grid.reset_buffer(buf);
-            for (k, cells) in cells.iter_mut().enumerate() {
-                scatter_point(p, c * chunk_len + k, grid, cells, buf);
+            for (k, (cells, corners)) in cells.iter_mut().zip(corners).enumerate() {
+                scatter_point(p, c * chunk_len + k, grid, corners, cells, buf);
             }
         });
         self.grid.reduce(&self.buffers);
@@ -287,15 +292,22 @@ fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matri
     tau * f_inv_t * v0
 }
 
-/// Scatter point `i`'s mass, momentum and force to the nodes of its 8 corners (Eq. 7), keeping
-/// the corners' `cells` for the grid-to-particle.
+/// Scatter point `i`'s mass, momentum and force to the nodes of its 8 `corners` (Eq. 7),
+/// keeping the corners' `cells` for the grid-to-particle.
 #[inline]
-fn scatter_point(p: &Particles, i: usize, grid: &Grid, cells: &mut [Cell; 8], buf: &mut [Node]) {
-    let (m, x, def_grad, dom) = (p.mass[i], p.x[i], p.def_grad[i], &p.domain[i]);
+fn scatter_point(
+    p: &Particles,
+    i: usize,
+    grid: &Grid,
+    corners: &[Vector3<f64>; 8],
+    cells: &mut [Cell; 8],
+    buf: &mut [Node],
+) {
+    let (m, dom) = (p.mass[i], &p.domain[i]);
     let (mv, f_ext, pk) = (p.v[i] * m, p.external_force[i], p.stress_v0_piola[i]);
     let f_corner = &p.corner_force[i];
     for a in 0..8 {
-        cells[a] = grid.cell(&(x + def_grad * dom.offsets[a]));
+        cells[a] = grid.cell(&corners[a]);
         let st = grid.cell_stencil(&cells[a]);
         let w = dom.weights[a];
         let force = f_ext * w + f_corner[a] - pk * dom.gradients[a];
