@@ -21,7 +21,9 @@ use std::time::Instant;
 /// kinetic_energy_J, max_radius_m, elastic_energy_J, plastic_dissipation_J, contact_energy_J,
 /// mean_temperature_K, max_temperature_K: the specimen's mass-weighted mean and highest
 /// temperature under adiabatic heating), summary.json (resolved inputs, counts, dt, wall time,
-/// peak and final forces, the moment of contact `onset`), snapshot_NNNN.vtu + specimen.pvd
+/// peak and final forces, the moment of contact `onset`, and `warnings`, e.g. material points
+/// larger than 1.3 × the grid spacing, which the grid does not resolve; printed at the end too),
+/// snapshot_NNNN.vtu + specimen.pvd
 /// (open in ParaView; a cell field temperature_K), forces.png (f_i, f_t, f_a like Fig. 8; the
 /// moment of contact marked) and specimen.png (the deformed specimen at the end: mid-plane
 /// section and outer surface by von Mises stress and plastic strain, like Fig. 9b/10;
@@ -76,6 +78,9 @@ pub fn run(args: &RunArgs) -> CliResult {
         "final forces: f_i = {:.4e} N, f_t = {:.4e} N, f_a = {:.4e} N; height {:.4e} m, max radius {:.4e} m",
         s.final_f_i_N, s.final_f_t_N, s.final_f_a_N, s.final_height_m, s.max_radius_m
     );
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     if args.forces.is_custom() {
         super::render::redraw_forces(&dir, &plot)?;
     }

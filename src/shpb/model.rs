@@ -145,6 +145,32 @@ pub struct ShpbModel {
     pub n_steps: usize,
     /// The bars of a bar-loaded case (`None`: the paper's prescribed velocity).
     pub bars: Option<BarLoading>,
+    /// What the case asks of the method that it may not deliver (the run goes ahead; the CLI
+    /// prints these and summary.json keeps them).
+    pub warnings: Vec<String>,
+}
+
+/// Largest material-point size (the cube root of the mean domain volume) over the smallest grid
+/// spacing before a case is warned: CPDI1 domains larger than the cells are not resolved by
+/// the grid (measured, μ = 0.1–0.2, 150 µs: B3 on 0.25 mm cells, ratio 1.06, +1.7 % in f_i;
+/// B1 on G5, 1.26, −0.8 %; B3 on 0.2 mm, 1.33, −2.4 %; B1 on 0.25 mm, 1.52, −14 %; B1 on
+/// 0.2 mm, 1.9, −44 %, each against the CalculiX referee).
+pub const DOMAIN_CELL_RATIO: f64 = 1.3;
+
+/// The warning for points of `size` on cells of smallest spacing `spacing` (m), if they are
+/// larger than [`DOMAIN_CELL_RATIO`] × the cells.
+fn resolution_warning(size: f64, spacing: f64) -> Option<String> {
+    (size > DOMAIN_CELL_RATIO * spacing).then(|| {
+        format!(
+            "the material points ({} m, the cube root of the mean domain volume) are {} × the \
+             smallest grid spacing ({} m), above {DOMAIN_CELL_RATIO}: CPDI1 domains larger than \
+             the cells are not resolved (f_i off by −2 % at 1.33 ×, −14 % at 1.5 ×, −44 % at \
+             1.9 ×); refine the mesh or coarsen the grid",
+            limits::approx(size),
+            limits::approx(size / spacing),
+            limits::approx(spacing)
+        )
+    })
 }
 
 impl ShpbModel {
@@ -204,7 +230,16 @@ impl ShpbModel {
             contact.set_drive(TRANSMISSION, bars.drive(false, 0.0));
         }
         solver.contact = Some(contact);
-        Ok(ShpbModel { solver, area0: volume0 / height0, height0, stable_dt, n_steps, bars })
+        let warnings = resolution_warning(size, spacing.min()).into_iter().collect();
+        Ok(ShpbModel {
+            solver,
+            area0: volume0 / height0,
+            height0,
+            stable_dt,
+            n_steps,
+            bars,
+            warnings,
+        })
     }
 
     /// One time step: with bars, the incident bar's load at the step's end time is set on s_i

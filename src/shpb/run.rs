@@ -400,5 +400,6 @@ fn summarize(
         max_radius_m: last.max_radius_m,
         onset: ContactOnset::of_rows(history),
         virtual_shpb: None,
+        warnings: m.warnings.clone(),
     }
 }

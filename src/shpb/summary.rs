@@ -162,6 +162,9 @@ pub struct RunSummary {
     /// What a bar-loaded case measured of itself (absent for the paper's prescribed velocity).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub virtual_shpb: Option<VirtualShpbSummary>,
+    /// The model's warnings ([`crate::shpb::ShpbModel::warnings`]); absent if none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// The moment of contact, by which plots align runs (the seed paper's offset, Fig. 8 and 12):
@@ -312,6 +315,7 @@ impl RunSummary {
             max_radius_m: 0.0,
             onset: None,
             virtual_shpb: None,
+            warnings: Vec::new(),
         }
     }
 

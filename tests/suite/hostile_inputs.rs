@@ -680,3 +680,34 @@ fn hostile_figure_inputs_are_refused_before_reading_everything() {
         ],
     );
 }
+
+#[test]
+fn points_larger_than_the_cells_are_warned_with_both_sizes() {
+    use shpb_study::mesh::specimen_mesh;
+    use shpb_study::shpb::model::DOMAIN_CELL_RATIO;
+    use shpb_study::shpb::{Case, ShpbModel};
+    // B1's points are (π 2² 4 mm³ / 924)^(1/3) = 0.379 mm: 0.76 × G3's 0.5 mm cells (no
+    // warning), 1.52 × 0.25 mm cells (f_i −14 % against the referee at μ = 0.2: warned).
+    let mesh = specimen_mesh("B1", 4e-3, 4e-3).expect("mesh");
+    let mut case = Case::default();
+    case.specimen.mesh = "B1".into();
+    case.grid.preset = "G3".into();
+    assert!(ShpbModel::new(&case, &mesh).expect("model").warnings.is_empty());
+    case.grid.spacing = Some([2.5e-4; 3]);
+    let warnings = ShpbModel::new(&case, &mesh).expect("model").warnings;
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    eprintln!("{}", warnings[0]);
+    let size = (std::f64::consts::PI * 4e-6 * 4e-3 / 924.0).cbrt();
+    assert!(size / 2.5e-4 > DOMAIN_CELL_RATIO);
+    // The warning names the point size (the O-grid mesh's volume is a little below π r² h),
+    // the ratio and the spacing.
+    let w = &warnings[0];
+    let named = |after: &str, before: &str| -> f64 {
+        let start = w.find(after).expect(after) + after.len();
+        w[start..start + w[start..].find(before).expect(before)].parse().expect("a number")
+    };
+    let (named_size, ratio) = (named("points (", " m,"), named("are ", " ×"));
+    assert!((named_size / size - 1.0).abs() < 0.01, "size {named_size} vs {size}: {w}");
+    assert!((ratio - named_size / 2.5e-4).abs() < 0.01, "ratio {ratio}: {w}");
+    assert!(w.contains("(2.5e-4 m)") && w.contains("refine the mesh"), "{w}");
+}

@@ -90,6 +90,7 @@ impl CaseRunner for FakeRunner {
             max_radius_m: 2e-3,
             onset: None,
             virtual_shpb: None,
+            warnings: Vec::new(),
         };
         atomic_write(&dir.join("summary.json"), &serde_json::to_vec(&summary).unwrap()).unwrap();
         summary
