@@ -18,10 +18,9 @@
 //! as the end of a load path of impedance Z (an elastic bar): its velocity follows from its own
 //! contact force, solved together with the penalty forces in every step ([`impedance_step`]).
 
-use super::cpdi::CpdiDomain;
 use super::particles::Particles;
 use crate::mesh::hex;
-use nalgebra::{Matrix3, Unit, Vector3};
+use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
 
 /// A rigid plane with prescribed translation `origin(t) = origin0 + velocity · t`.
@@ -286,22 +285,16 @@ struct PassContext<'a> {
 }
 
 impl PassContext<'_> {
-    /// The contact points of a point at `x` with deformation `def_grad` and `domain`: its 8
-    /// corners, its 6 face centres (slots 0–5), or the point itself (slot 0).
-    fn contact_points(
-        &self,
-        x: &Vector3<f64>,
-        def_grad: &Matrix3<f64>,
-        domain: &CpdiDomain,
-    ) -> [Vector3<f64>; 8] {
+    /// The contact points of a point at `x` with domain `corners`: the corners, the 6 face
+    /// centres (the means of their corners, slots 0–5), or the point itself (slot 0).
+    fn contact_points(&self, x: &Vector3<f64>, corners: &[Vector3<f64>; 8]) -> [Vector3<f64>; 8] {
         match self.points {
             ContactPoints::MaterialPoints => [*x; 8],
-            ContactPoints::Corners => domain.offsets.map(|d| x + def_grad * d),
+            ContactPoints::Corners => *corners,
             ContactPoints::Faces => {
                 let mut centres = [*x; 8];
                 for (centre, face) in centres.iter_mut().zip(&hex::FACES) {
-                    let offset: Vector3<f64> = face.iter().map(|&a| domain.offsets[a]).sum();
-                    *centre = x + def_grad * (offset * 0.25);
+                    *centre = face.iter().map(|&a| corners[a]).sum::<Vector3<f64>>() * 0.25;
                 }
                 centres
             }
@@ -422,6 +415,7 @@ impl Contact {
     /// Table 3, "if material point is in contact with a body: f_MP ⇐ f_MP + f_pen(x_A)": set
     /// each point's external force to its body force `g m` plus the penalty forces of the
     /// planes at time `t` (on the point, or on its corners), for a step of `dt` (s).
+    /// `corners` holds every point's domain corners now ([`Particles::corners`]).
     ///
     /// One parallel pass computes the pair forces of the prescribed planes, the point's total
     /// and its deepest penetration; the deepest point overall comes from an order-independent
@@ -431,6 +425,7 @@ impl Contact {
     pub fn apply(
         &mut self,
         p: &mut Particles,
+        corners: &[[Vector3<f64>; 8]],
         g: Vector3<f64>,
         t: f64,
         dt: f64,
@@ -439,12 +434,12 @@ impl Contact {
             self.origins[k] = self.origin(k, t);
             self.reach[k] = self.drives[k].map(|d| d.reach(dt));
         }
-        let mut deepest = self.pass(p, g, false);
+        let mut deepest = self.pass(p, corners, g, false);
         if self.reach.iter().any(Option::is_some) {
             for k in 0..self.planes.len() {
                 self.solve_drive(k, dt);
             }
-            deepest = deeper(deepest, self.pass(p, g, true));
+            deepest = deeper(deepest, self.pass(p, corners, g, true));
         }
         let (particle, depth) = deepest;
         if depth > self.max_penetration {
@@ -456,7 +451,13 @@ impl Contact {
     /// One parallel pass over the points; returns the deepest (point, penetration). The first
     /// pass (`second` false) handles the prescribed planes and notes the gaps to the driven
     /// ones; the second visits only the points within reach and adds the driven planes' forces.
-    fn pass(&mut self, p: &mut Particles, g: Vector3<f64>, second: bool) -> (usize, f64) {
+    fn pass(
+        &mut self,
+        p: &mut Particles,
+        corners: &[[Vector3<f64>; 8]],
+        g: Vector3<f64>,
+        second: bool,
+    ) -> (usize, f64) {
         let nc = self.points.per_domain();
         let per_point = (self.planes.len() * nc).max(1);
         let law =
@@ -470,7 +471,7 @@ impl Contact {
             points: self.points,
             g,
         };
-        let (x, def_grad, domain, mass) = (&p.x, &p.def_grad, &p.domain, &p.mass);
+        let (x, mass) = (&p.x, &p.mass);
         p.external_force
             .par_iter_mut()
             .zip(p.corner_force.par_iter_mut())
@@ -483,7 +484,7 @@ impl Contact {
                 if second && !*in_reach {
                     return (usize::MAX, f64::NEG_INFINITY);
                 }
-                let contact_points = cx.contact_points(&x[i], &def_grad[i], &domain[i]);
+                let contact_points = cx.contact_points(&x[i], &corners[i]);
                 let mut depth = f64::NEG_INFINITY;
                 let mut near = false;
                 for (k, plane) in cx.planes.iter().enumerate() {

@@ -100,8 +100,11 @@ pub struct Solver {
     /// The cells of every point's 8 corners found by the last particle-to-grid, for the
     /// grid-to-particle of the same step (the corners do not move in between).
     corner_cells: Vec<[Cell; 8]>,
-    /// Every point's corner positions `x_a = x_p + F (X_a − X_p)` at the last particle-to-grid, m.
+    /// Every point's corner positions `x_a = x_p + F (X_a − X_p)` at the start of the step, m
+    /// (the points do not move before the grid-to-particle).
     corners: Vec<[Vector3<f64>; 8]>,
+    /// The box around `corners`, `[min, max]`, m (NaN if a point is not finite).
+    corner_box: [Vector3<f64>; 2],
     /// True from a particle-to-grid to the next grid-to-particle, while `corner_cells` holds.
     cells_current: bool,
 }
@@ -122,6 +125,7 @@ impl Solver {
             buffers: Vec::new(),
             corner_cells: Vec::new(),
             corners: Vec::new(),
+            corner_box: [Vector3::zeros(); 2],
             cells_current: false,
         };
         solver.refresh_stress_measures();
@@ -152,14 +156,18 @@ impl Solver {
         result
     }
 
-    /// External force per point: body force plus the penalty contact of section 2.1.
+    /// External force per point: body force plus the penalty contact of section 2.1. Places
+    /// every point's corners first (and their box), which the contact and the
+    /// particle-to-grid of this step share.
     fn contact_forces(&mut self) -> Result<(), Unstable> {
+        self.corner_box = self.particles.corner_bounds_keeping(&mut self.corners);
         let (p, g, time) = (&mut self.particles, self.body_force, self.time);
         let Some(contact) = &mut self.contact else {
             p.external_force.par_iter_mut().zip(&p.mass).for_each(|(f, m)| *f = g * *m);
             return Ok(());
         };
-        contact.apply(p, g, time, self.dt).map_err(|TooDeep { particle, depth, bound }| {
+        let corners = &self.corners;
+        contact.apply(p, corners, g, time, self.dt).map_err(|TooDeep { particle, depth, bound }| {
             Unstable::Penetration { particle, depth, bound, time }
         })
     }
@@ -168,7 +176,7 @@ impl Solver {
     /// one buffer per thread chunk, reduced in a fixed order.
     fn particle_to_grid(&mut self) -> Result<(), Unstable> {
         let p = &self.particles;
-        let [lo, hi] = p.corner_bounds_keeping(&mut self.corners);
+        let [lo, hi] = self.corner_box;
         if !(lo.iter().chain(hi.iter()).all(|v| v.is_finite())) {
             let particle = (0..p.len()).find(|&i| !p.x[i].iter().all(|v| v.is_finite()));
             return Err(Unstable::NonFinite { particle: particle.unwrap_or(0), time: self.time });

@@ -59,7 +59,8 @@ fn tilted_cube_on_floor(
     };
     let law = PenaltyLaw { penalty: 1e8, friction: 0.0 };
     let mut contact = Contact::new(vec![floor], law, points, 1.0, 1);
-    contact.apply(&mut p, Vector3::zeros(), 0.0, 1e-9).expect("shallow");
+    let corners = [p.corners(0)];
+    contact.apply(&mut p, &corners, Vector3::zeros(), 0.0, 1e-9).expect("shallow");
     let total = p.external_force[0] + p.corner_force[0].iter().sum::<Vector3<f64>>();
     (total, p.corner_force[0])
 }
