@@ -186,6 +186,25 @@ pub struct ContactSpec {
     /// once friction barrels the rim) or `"material_points"` (the paper: contact of the domain
     /// centroids, with a mesh-dependent onset and f_i = σV/H).
     pub points: ContactPoints,
+    /// `"auto"` (the default): a point so light that its penalty spring would bind the time
+    /// step below the grid's gets a softer one, κ_p = min(κ, (2 s/Δt)² m_p / share), so the
+    /// step is the grid's (the mass-scaled penalty of explicit FE codes' soft constraints); it
+    /// acts only where the spring would bind, so a case at dt = 5e-9 s is unchanged. `"none"`:
+    /// every point has the same κ and the lightest one bounds the step (before the fifth
+    /// session).
+    pub penalty_cap: PenaltyCap,
+}
+
+/// Whether the penalty of light points is capped so that it never binds the time step (case
+/// key `contact.penalty_cap`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PenaltyCap {
+    /// Cap κ_p at the stiffness whose spring is stable at the step (the default).
+    #[default]
+    Auto,
+    /// The same κ for every point.
+    None,
 }
 
 impl Default for ContactSpec {
@@ -194,6 +213,7 @@ impl Default for ContactSpec {
             friction: 0.1,
             penalty: AutoOr::Auto(AutoKeyword::Auto),
             points: ContactPoints::Faces,
+            penalty_cap: PenaltyCap::Auto,
         }
     }
 }

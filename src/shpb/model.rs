@@ -7,7 +7,7 @@
 //! bar waves and the gauge records.
 
 use super::bars::{BarLoading, IncidentWave};
-use super::case::{AutoOr, Case, CaseError, LoadingKind};
+use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyCap};
 use super::summary::HistoryRow;
 use crate::limits;
 use crate::mesh::HexMesh;
@@ -120,15 +120,22 @@ impl StableTimeStep {
     /// [`StableTimeStep::limit`], or for `"auto"` the smaller of [`GRID_SAFETY`] × grid and the
     /// penalty limit times [`CORNER_PENALTY_SAFETY`] or [`POINT_PENALTY_SAFETY`].
     pub fn step(&self, safety: AutoOr<f64>, points: ContactPoints) -> f64 {
-        if let Some(safety) = safety.value() {
-            return safety * self.limit();
-        }
-        let penalty_safety = match points {
-            ContactPoints::Corners | ContactPoints::Faces => CORNER_PENALTY_SAFETY,
-            ContactPoints::MaterialPoints => POINT_PENALTY_SAFETY,
-        };
-        (GRID_SAFETY * self.grid).min(penalty_safety * self.penalty)
+        (grid_safety(safety) * self.grid).min(penalty_safety(safety, points) * self.penalty)
     }
+}
+
+/// The factor on the grid limit: the number `safety`, or [`GRID_SAFETY`] for `"auto"`.
+fn grid_safety(safety: AutoOr<f64>) -> f64 {
+    safety.value().unwrap_or(GRID_SAFETY)
+}
+
+/// The factor on the penalty limit with contact on `points`: the number `safety`, or for
+/// `"auto"` [`CORNER_PENALTY_SAFETY`] or [`POINT_PENALTY_SAFETY`].
+fn penalty_safety(safety: AutoOr<f64>, points: ContactPoints) -> f64 {
+    safety.value().unwrap_or(match points {
+        ContactPoints::Corners | ContactPoints::Faces => CORNER_PENALTY_SAFETY,
+        ContactPoints::MaterialPoints => POINT_PENALTY_SAFETY,
+    })
 }
 
 /// A ready-to-run SHPB simulation.
@@ -145,6 +152,8 @@ pub struct ShpbModel {
     pub n_steps: usize,
     /// The bars of a bar-loaded case (`None`: the paper's prescribed velocity).
     pub bars: Option<BarLoading>,
+    /// Material points whose penalty the cap softened ([`crate::mpm::Contact::cap_penalty`]).
+    pub softened_points: usize,
     /// What the case asks of the method that it may not deliver (the run goes ahead; the CLI
     /// prints these and summary.json keeps them).
     pub warnings: Vec<String>,
@@ -202,10 +211,15 @@ impl ShpbModel {
         let penalty = case.contact.penalty.value().unwrap_or(modulus * size);
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
         let points = case.contact.points;
-        let stable_dt = StableTimeStep {
-            grid: spacing.min() / (modulus / density).sqrt(),
-            penalty: points.penalty_time_step(m_min, penalty),
-        };
+        let grid_limit = spacing.min() / (modulus / density).sqrt();
+        // With the cap, the light points' springs are fitted to the grid-bound step.
+        let per_mass = (case.contact.penalty_cap == PenaltyCap::Auto).then(|| {
+            let dt = case.time.dt.value().unwrap_or(grid_safety(case.time.safety) * grid_limit);
+            points.penalty_per_mass(dt / penalty_safety(case.time.safety, points))
+        });
+        let lightest = per_mass.map_or(penalty, |c| penalty.min(c * m_min));
+        let stable_dt =
+            StableTimeStep { grid: grid_limit, penalty: points.penalty_time_step(m_min, lightest) };
         let dt_target = match case.time.dt.value() {
             Some(dt) if dt > stable_dt.limit() => {
                 return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
@@ -225,6 +239,8 @@ impl ShpbModel {
         let n = particles.len();
         let mut solver = Solver::new(particles, Grid::new(spacing, limits), material, dt);
         let mut contact = Contact::new(planes, law, points, size, n);
+        let softened_points =
+            per_mass.map_or(0, |c| contact.cap_penalty(&solver.particles.mass, c));
         if let Some(bars) = &bars {
             contact.set_drive(INCIDENT, bars.drive(true, 0.0));
             contact.set_drive(TRANSMISSION, bars.drive(false, 0.0));
@@ -238,6 +254,7 @@ impl ShpbModel {
             stable_dt,
             n_steps,
             bars,
+            softened_points,
             warnings,
         })
     }

@@ -351,3 +351,45 @@ fn auto_time_step_gives_the_fixed_step_forces() {
     assert!(m_auto.solver.dt > 4.0 * m_fixed.solver.dt);
     assert!(diff < 0.01, "f_i differs by {diff}");
 }
+
+#[test]
+fn penalty_cap_lets_the_grid_set_the_step_and_keeps_the_fixed_step_forces() {
+    // B1/G2 with face contact: without the cap its lightest points' springs bind the step; with
+    // it those points get κ_p = (1.8/Δt)² m_p/2 (stable at 0.9 of their limit) and the step is
+    // 0.5 of the grid's. Against dt = 5e-9 s (no point softened there) over 60 µs.
+    let mut fixed = small_case(0.1, 60e-6);
+    fixed.grid.preset = "G2".into();
+    fixed.contact.points = ContactPoints::Faces;
+    fixed.time.dt = AutoOr::Value(5e-9);
+    let mut capped = fixed.clone();
+    capped.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    let mut uncapped = capped.clone();
+    uncapped.contact.penalty_cap = shpb_study::shpb::case::PenaltyCap::None;
+    let (rows_fixed, m_fixed) = run_tail(&fixed, 10e-6);
+    let (rows_capped, m_capped) = run_tail(&capped, 10e-6);
+    assert_eq!(m_fixed.softened_points, 0, "no point is softened at dt = 5e-9 s");
+    assert!(m_capped.softened_points > 0, "B1/G2 has points light enough to be softened");
+    let m_uncapped = build(&uncapped);
+    let grid_step = 0.5 * m_capped.stable_dt.grid;
+    let dt = m_capped.solver.dt;
+    assert!((dt - grid_step).abs() < 1e-3 * grid_step, "{dt:e} s vs 0.5 × grid {grid_step:e} s");
+    assert!(m_uncapped.solver.dt < 0.95 * dt, "the uncapped step {:e} s", m_uncapped.solver.dt);
+    // Every contact point's spring is stable at the step: 0.9 × 2√(m_c/κ_c) ≥ Δt.
+    let (contact, p) =
+        (m_capped.solver.contact.as_ref().expect("contact"), &m_capped.solver.particles);
+    for i in 0..p.len() {
+        let limit = ContactPoints::Faces.penalty_time_step(p.mass[i], contact.point_penalty(i));
+        assert!(0.9 * limit >= dt * (1.0 - 1e-12), "point {i}: limit {limit:e} s at dt {dt:e} s");
+    }
+    let f_fixed = mean(&rows_fixed, |r| r.f_i_N);
+    let f_capped = mean(&rows_capped, |r| r.f_i_N);
+    let diff = (f_capped - f_fixed).abs() / f_fixed;
+    eprintln!(
+        "dt {:e} s: f_i = {f_fixed:.2} N; capped dt {dt:e} s ({} softened): f_i = {f_capped:.2} N; \
+         difference {:.3} %",
+        m_fixed.solver.dt,
+        m_capped.softened_points,
+        diff * 100.0
+    );
+    assert!(diff < 0.005, "f_i differs by {diff}");
+}
