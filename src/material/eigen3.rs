@@ -16,17 +16,27 @@ const MAX_SWEEPS: usize = 24;
 /// (its upper triangle is used), so that `a = V diag(λ) Vᵀ` to round-off. Non-finite input gives
 /// non-finite eigenvalues.
 pub fn symmetric_eigen3(a: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+    symmetric_eigen3_from(a, &Matrix3::identity())
+}
+
+/// [`symmetric_eigen3`] starting from the orthonormal frame `v0` (columns), e.g. the
+/// eigenvectors of a nearby matrix: the sweeps run on `v0ᵀ a v0`, which is nearly diagonal
+/// then, so fewer are needed (the result is as accurate from any frame).
+pub fn symmetric_eigen3_from(a: &Matrix3<f64>, v0: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
     if !a.iter().all(|x| x.is_finite()) {
         return (Vector3::repeat(f64::NAN), Matrix3::identity());
     }
+    // The upper triangle of a, symmetrised, in the frame v0.
+    let sym = Matrix3::from_fn(|i, j| if i <= j { a[(i, j)] } else { a[(j, i)] });
+    let rotated = v0.transpose() * sym * v0;
     let mut m = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in i..3 {
-            m[i][j] = a[(i, j)];
-            m[j][i] = a[(i, j)];
+            m[i][j] = rotated[(i, j)];
+            m[j][i] = rotated[(i, j)];
         }
     }
-    let mut v = Matrix3::identity();
+    let mut v = *v0;
     for _ in 0..MAX_SWEEPS {
         let off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
         let diag = m[0][0] * m[0][0] + m[1][1] * m[1][1] + m[2][2] * m[2][2];
@@ -96,18 +106,27 @@ mod tests {
         ];
         for lambda in cases {
             for (axis, angle) in [(Vector3::new(1.0, 2.0, 3.0), 0.7), (Vector3::y(), 1.2)] {
-                let (a, _) = rotated(lambda, axis, angle);
-                let (ev, v) = symmetric_eigen3(&a);
-                let scale = a.norm();
-                let back = v * Matrix3::from_diagonal(&ev) * v.transpose();
-                assert!((back - a).norm() < 1e-14 * scale, "reconstruction {lambda:?}");
-                assert!((v.transpose() * v - Matrix3::identity()).norm() < 1e-14, "orthonormal");
-                let mut got = [ev[0], ev[1], ev[2]];
-                got.sort_by(f64::total_cmp);
-                let mut want = lambda;
-                want.sort_by(f64::total_cmp);
-                for k in 0..3 {
-                    assert!((got[k] - want[k]).abs() < 1e-14 * scale, "eigenvalue {lambda:?}");
+                let (a, r) = rotated(lambda, axis, angle);
+                // From the identity, from a frame near the eigenvectors (a warm start) and from
+                // an unrelated one: the same answer.
+                let (_, near) = rotated([1.0; 3], Vector3::new(-2.0, 1.0, 0.5), 1e-3);
+                let (_, far) = rotated([1.0; 3], Vector3::new(0.3, -1.0, 2.0), 2.1);
+                for v0 in [Matrix3::identity(), r * near, far] {
+                    let (ev, v) = symmetric_eigen3_from(&a, &v0);
+                    let scale = a.norm();
+                    let back = v * Matrix3::from_diagonal(&ev) * v.transpose();
+                    assert!((back - a).norm() < 1e-14 * scale, "reconstruction {lambda:?}");
+                    assert!(
+                        (v.transpose() * v - Matrix3::identity()).norm() < 1e-14,
+                        "orthonormal"
+                    );
+                    let mut got = [ev[0], ev[1], ev[2]];
+                    got.sort_by(f64::total_cmp);
+                    let mut want = lambda;
+                    want.sort_by(f64::total_cmp);
+                    for k in 0..3 {
+                        assert!((got[k] - want[k]).abs() < 1e-14 * scale, "eigenvalue {lambda:?}");
+                    }
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! Finite-strain J2 plasticity (Eq. 9–13) as a 3D [`Material`]: spectral decomposition of the
 //! trial elastic left Cauchy–Green tensor and the principal-space return of [`PrincipalLaw`].
 
-use super::eigen3::symmetric_eigen3;
+use super::eigen3::{symmetric_eigen3, symmetric_eigen3_from};
 use super::{
     von_mises_flow, ElasticLaw, History, Material, MaterialError, NeoHooke, PointState,
     PrincipalLaw,
@@ -67,7 +67,7 @@ impl Material for J2Plasticity {
             state.plastic_rate = 0.0;
             return Ok(tau);
         }
-        let (bv, v) = symmetric_eigen3(&b_trial);
+        let (bv, v) = symmetric_eigen3_from(&b_trial, &state.frame);
         if !(bv.min() > 0.0 && bv.max().is_finite()) {
             return Err(MaterialError::Inadmissible { det: bv.product() });
         }
@@ -75,6 +75,7 @@ impl Material for J2Plasticity {
         let out = self.law.update_softened(&eps_trial, start, dt, softening, None)?;
         let b_e = Vector3::from_fn(|i, _| (2.0 * out.eps[i]).exp());
         state.be = v * Matrix3::from_diagonal(&b_e) * v.transpose();
+        state.frame = v;
         state.alpha = out.alpha;
         state.temperature = out.temperature;
         state.plastic_work += out.delta_alpha * von_mises_flow(&out.tau).0;

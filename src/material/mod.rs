@@ -60,6 +60,10 @@ pub struct PointState {
     /// always without a rate factor): where the next rate-dependent return starts
     /// ([`History::rate`]).
     pub plastic_rate: f64,
+    /// Orthonormal eigenvectors (columns) of `b_e` after the last plastic step (the identity
+    /// before): where the next spectral decomposition starts, since `b_e` turns little in a
+    /// step. Any orthonormal frame is valid; it only saves Jacobi sweeps.
+    pub frame: Matrix3<f64>,
 }
 
 impl Default for PointState {
@@ -72,6 +76,7 @@ impl Default for PointState {
             temperature: TABLE1_TEMPERATURE_K,
             plastic_work: 0.0,
             plastic_rate: 0.0,
+            frame: Matrix3::identity(),
         }
     }
 }

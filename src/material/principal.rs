@@ -347,30 +347,39 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         if phi_trial.re() <= 0.0 {
             return Ok(elastic);
         }
-        let mu3 = self.elasticity.mu * 3.0;
+        // The trial state's stiffness along the flow, m·D·m (3μ for Hencky): the radial guess
+        // with it is first-order exact, so the local Newton converges in one iteration where
+        // 3μ left it two (Neo-Hooke stiffens with the stretch); for a step so large that the
+        // Newton fails from there, it starts again from 3μ (the guess it had before).
+        let mdm = flow_stiffness(&m_trial, &trial.moduli);
         let log_offset = self.rate.as_ref().map(|r| r.log_offset(inv_dt));
-        // The start Δα and the fourth unknown there (Δα, or ln Δα with a rate factor).
-        let (guess, x4) = if self.is_rate_independent_isothermal() {
-            // Radial-return initial guess (exact for Hencky with linear hardening).
-            let guess = phi_trial / (mu3 + hardening.slope(start.alpha));
-            (guess, guess)
-        } else if let Some(offset) = log_offset {
-            let frozen = Frozen { hardening, start: &start, softening, inv_dt };
-            let (g, ln_g) = self.radial_guess(&frozen, &trial, &m_trial, phi_trial, offset.re());
-            (T::from(g), T::from(ln_g))
-        } else {
-            // Thermal softening only: the radial guess with the softened slope.
-            let guess = phi_trial / (mu3 + hardening.slope(start.alpha) * softening);
-            (guess, guess)
-        };
-        let x0 = [
-            eps_trial[0] - m_trial[0] * guess,
-            eps_trial[1] - m_trial[1] * guess,
-            eps_trial[2] - m_trial[2] * guess,
-            x4,
-        ];
         let step = Step { eps_trial, start: &start, hardening, softening, inv_dt, log_offset };
-        let mut sys = self.local_system(x0, &step);
+        let radial = |stiffness: T| {
+            let slope = hardening.slope(start.alpha);
+            let slope = if self.thermal.is_some() { slope * softening } else { slope };
+            let guess = phi_trial / (stiffness + slope);
+            start_point(eps_trial, &m_trial, guess, guess)
+        };
+        let Some(offset) = log_offset else {
+            return self
+                .newton(radial(mdm), &step, trace.as_deref_mut())
+                .or_else(|_| self.newton(radial(self.elasticity.mu * 3.0), &step, trace));
+        };
+        // The start Δα and the fourth unknown there, ln Δα, with a rate factor.
+        let frozen = Frozen { hardening, start: &start, softening, inv_dt };
+        let (g, ln_g) = self.radial_guess(&frozen, &trial, &m_trial, phi_trial, offset.re());
+        self.newton(start_point(eps_trial, &m_trial, T::from(g), T::from(ln_g)), &step, trace)
+    }
+
+    /// The local Newton of the return from `x0` (with the residual of every iterate pushed onto
+    /// `trace`).
+    fn newton(
+        &self,
+        x0: [T; 4],
+        step: &Step<T>,
+        mut trace: Option<&mut Vec<f64>>,
+    ) -> Result<PrincipalState<T>, MaterialError> {
+        let mut sys = self.local_system(x0, step);
         // With dual numbers one Newton step past convergence makes the derivatives exact.
         let mut polish = T::NDERIV > 0;
         for iteration in 1..=RETURN_MAX_ITERATIONS {
@@ -378,12 +387,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
                 t.push(sys.norm);
             }
             if sys.norm < RETURN_TOLERANCE && !polish {
-                return self.converged(&sys, &start, iteration - 1);
+                return self.converged(&sys, step.start, iteration - 1);
             }
             polish &= sys.norm >= RETURN_TOLERANCE;
             let residual = sys.norm;
             sys = self
-                .newton_step(sys, &step)
+                .newton_step(sys, step)
                 .ok_or(MaterialError::NoConvergence { iterations: iteration, residual })?;
         }
         Err(MaterialError::NoConvergence { iterations: RETURN_MAX_ITERATIONS, residual: sys.norm })
@@ -486,13 +495,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         };
         let (y, slope) = frozen.hardening.re().value_and_slope(frozen.start.alpha.re());
         let (phi, theta, inv_dt) = (phi_trial.re(), frozen.softening.re(), frozen.inv_dt);
-        let d = &trial.moduli;
-        let mut mdm = 0.0;
-        for i in 0..3 {
-            for j in 0..3 {
-                mdm += m_trial[i].re() * d[i][j].re() * m_trial[j].re();
-            }
-        }
+        let mdm = flow_stiffness(m_trial, &trial.moduli).re();
         let (slope, y) = ((slope * theta).max(0.0), y * theta);
         let mut hi = phi / (mdm + slope);
         let warm = frozen.start.rate / inv_dt;
@@ -646,6 +649,23 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             norm: if norm.is_finite() { norm } else { f64::INFINITY },
         }
     }
+}
+
+/// The unknowns `(ε_trial − Δα m, x4)` of a radial start `Δα = guess` (x4: Δα or ln Δα).
+fn start_point<T: DualNum<f64> + Copy>(eps_trial: &[T; 3], m: &[T; 3], guess: T, x4: T) -> [T; 4] {
+    [eps_trial[0] - m[0] * guess, eps_trial[1] - m[1] * guess, eps_trial[2] - m[2] * guess, x4]
+}
+
+/// `m·D·m`: the stiffness of the principal stress along the flow direction `m` for the moduli
+/// `d` (Pa; for Hencky 3μ, as m is deviatoric with |m|² = 3/2).
+fn flow_stiffness<T: DualNum<f64> + Copy>(m: &[T; 3], d: &[[T; 3]; 3]) -> T {
+    let mut mdm = T::from(0.0);
+    for i in 0..3 {
+        for j in 0..3 {
+            mdm += m[i] * d[i][j] * m[j];
+        }
+    }
+    mdm
 }
 
 /// Solve the 4×4 system `a·x = b` by Gaussian elimination with partial pivoting (on the real

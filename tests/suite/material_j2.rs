@@ -373,3 +373,37 @@ fn very_large_steps_converge_and_bad_input_fails_cleanly() {
     assert!(j2.update(&(Matrix3::identity() * f64::NAN), DT, &mut s).is_err());
     assert_eq!(s, PointState::default(), "a failed update must leave the state alone");
 }
+
+#[test]
+fn paper_law_returns_in_one_newton_iteration_on_an_explicit_run_s_steps() {
+    // An explicit run's steps: 2000 of 1e-4 axial compression ((−1, 0.3, 0.3): lateral flow
+    // that the return must complete). The radial start with the trial state's m·D·m is
+    // first-order exact, so one Newton step reaches the 1e-13 tolerance (3μ took two for
+    // Neo-Hooke) but near the onset of yield; the converged stress is on the yield surface.
+    let direction = [-1.0, 0.3, 0.3];
+    for p in [ElasticLaw::NeoHooke, ElasticLaw::Hencky]
+        .map(|e| MaterialParams { elastic_law: e, ..Default::default() })
+    {
+        let law = p.principal_law().unwrap();
+        let (mut eps, mut start) = ([0.0; 3], at(0.0));
+        let (mut plastic, mut iterations) = (0, 0);
+        for _ in 0..2000 {
+            let trial: [f64; 3] = std::array::from_fn(|i| eps[i] + 1e-4 * direction[i]);
+            let out = law.update(&trial, start, 1e-8).unwrap();
+            if out.delta_alpha > 0.0 {
+                plastic += 1;
+                iterations += out.iterations;
+                let (q, _) = von_mises_flow(&out.tau);
+                let y = flow_stress(&law, &start, &out, 1e-8);
+                assert!((q - y).abs() < 1e-9 * y, "{:?}: q {q} Y {y}", p.elastic_law);
+            }
+            eps = out.eps;
+            start = History { alpha: out.alpha, temperature: out.temperature, rate: 0.0 };
+        }
+        println!("{:?}: {iterations} iterations over {plastic} plastic steps", p.elastic_law);
+        assert!(plastic > 1500, "{:?}: {plastic} plastic steps", p.elastic_law);
+        // (Measured: Neo-Hooke 1973 iterations over 1968 plastic steps, the second ones at
+        // the onset of yield, where α jumps from 0; Hencky 1134, its start often exact.)
+        assert!(iterations * 100 <= plastic * 101, "{:?}: {iterations} iterations", p.elastic_law);
+    }
+}

@@ -1,7 +1,8 @@
 //! The paper's law is unchanged by the rate and thermal extension (issue 14):
-//! - without the new keys, the stress update and an MPM run reproduce, bit for bit, the values
-//!   the code produced before the extension existed (tests/fixtures/paper_law_bits.csv, written
-//!   by this file's `sequence` and `forces` at commit 5211057, the last commit without it);
+//! - without the new keys, the stress update and an MPM run reproduce the values the code
+//!   produced before the extension existed (tests/fixtures/paper_law_bits.csv, written by this
+//!   file's `sequence` and `forces` at commit 5211057, the last commit without it): bit for bit
+//!   until the fifth session, to round-off since its faster start of the return;
 //! - with the rate factor on but neutral (Johnson–Cook C = 0, Cowper–Symonds D → ∞), the
 //!   uniaxial driver and an MPM run agree with the paper's law to round-off (their return
 //!   starts from another initial guess, so not bit for bit).
@@ -14,6 +15,14 @@ use shpb_study::mpm::ContactPoints;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr, PenaltyCap};
 use shpb_study::shpb::model::{self, ShpbModel};
 use shpb_study::shpb::{Case, HistoryRow};
+
+/// Bound on the deviation of the stress updates from the fixture, relative to each step's largest
+/// entry: the return converges to 1e-13 in strain (about 3e-11 of an elastic strain), and the
+/// spectral decomposition to round-off, from another start since the fifth session (the radial
+/// guess with m·D·m, the last step's eigenvectors), so the same answer with other round-off.
+const STRESS_ROUND_OFF: f64 = 1e-10; // measured 9.6e-12
+/// The same for the forces of the MPM run (3000 steps, each carrying the round-off on).
+const FORCE_ROUND_OFF: f64 = 1e-9; // measured 5.3e-11
 
 /// The fixture: `kind,step,values` with the values as the hex bit patterns of f64.
 const FIXTURE: &str = include_str!("../fixtures/paper_law_bits.csv");
@@ -91,30 +100,31 @@ fn fixture(kind: &str) -> Vec<(usize, Vec<f64>)> {
 }
 
 #[test]
-fn paper_law_stress_updates_are_bit_identical_to_before_the_extension() {
+fn paper_law_stress_updates_match_the_values_before_the_extension_to_round_off() {
     let expected = fixture("tau_alpha");
     let got = sequence(&MaterialParams::default());
     assert_eq!(expected.len(), 320);
-    for ((step, want), have) in expected.iter().zip(&got) {
-        for (k, (w, h)) in want.iter().zip(have).enumerate() {
-            assert_eq!(w.to_bits(), h.to_bits(), "step {step}, value {k}: {w:e} before, {h:e} now");
-        }
-    }
+    let want: Vec<Vec<f64>> = expected.into_iter().map(|(_, v)| v).collect();
+    let deviation = worst(&want, &got);
+    eprintln!("stress updates: worst deviation {deviation:e} of the entry scale");
+    assert!(deviation < STRESS_ROUND_OFF, "{deviation:e}");
     let alpha = got.last().unwrap()[9];
     assert!(alpha > 0.5, "the sequence should be plastic, α = {alpha}");
 }
 
 #[test]
-fn paper_law_mpm_forces_are_bit_identical_to_before_the_extension() {
+fn paper_law_mpm_forces_match_the_values_before_the_extension_to_round_off() {
     let expected = fixture("forces");
     let got = forces(&MaterialParams::default());
     assert_eq!(expected.len(), got.len());
-    for ((step, want), (have_step, row)) in expected.iter().zip(&got) {
+    for ((step, _), (have_step, _)) in expected.iter().zip(&got) {
         assert_eq!(step, have_step);
-        for (w, h) in want.iter().zip([row.f_i_N, row.f_t_N, row.f_a_N]) {
-            assert_eq!(w.to_bits(), h.to_bits(), "step {step}: {w} N before, {h} N now");
-        }
     }
+    let want: Vec<Vec<f64>> = expected.into_iter().map(|(_, v)| v).collect();
+    let have: Vec<Vec<f64>> = got.iter().map(|(_, r)| vec![r.f_i_N, r.f_t_N, r.f_a_N]).collect();
+    let deviation = worst(&want, &have);
+    eprintln!("MPM forces: worst deviation {deviation:e} of the row's largest force");
+    assert!(deviation < FORCE_ROUND_OFF, "{deviation:e}");
     assert!(got.last().unwrap().1.f_i_N > 1e4, "the run should load the specimen");
 }
 
