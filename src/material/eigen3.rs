@@ -26,14 +26,19 @@ pub fn symmetric_eigen3_from(a: &Matrix3<f64>, v0: &Matrix3<f64>) -> (Vector3<f6
     if !a.iter().all(|x| x.is_finite()) {
         return (Vector3::repeat(f64::NAN), Matrix3::identity());
     }
-    // The upper triangle of a, symmetrised, in the frame v0.
-    let sym = Matrix3::from_fn(|i, j| if i <= j { a[(i, j)] } else { a[(j, i)] });
-    let rotated = v0.transpose() * sym * v0;
+    // m = v0ᵀ a v0 from the upper triangle of a: w = a v0, then the upper triangle of v0ᵀ w.
+    let at = |i: usize, j: usize| if i <= j { a[(i, j)] } else { a[(j, i)] };
+    let mut w = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            w[i][j] = at(i, 0) * v0[(0, j)] + at(i, 1) * v0[(1, j)] + at(i, 2) * v0[(2, j)];
+        }
+    }
     let mut m = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in i..3 {
-            m[i][j] = rotated[(i, j)];
-            m[j][i] = rotated[(i, j)];
+            m[i][j] = v0[(0, i)] * w[0][j] + v0[(1, i)] * w[1][j] + v0[(2, i)] * w[2][j];
+            m[j][i] = m[i][j];
         }
     }
     let mut v = *v0;
