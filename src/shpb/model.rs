@@ -15,6 +15,7 @@ use crate::mpm::{
     Contact, ContactPoints, Grid, Particles, PenaltyLaw, RigidPlane, Solver, Unstable,
 };
 use nalgebra::{Unit, Vector3};
+use rayon::prelude::*;
 
 /// Index of the transmission surface s_t among the contact planes.
 pub const TRANSMISSION: usize = 0;
@@ -159,6 +160,9 @@ pub struct ShpbModel {
     pub warnings: Vec<String>,
 }
 
+/// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
+const RECORD_CHUNK: usize = 1024;
+
 /// Largest material-point size (the cube root of the mean domain volume) over the smallest grid
 /// spacing before a case is warned: CPDI1 domains larger than the cells are not resolved by
 /// the grid (measured, μ = 0.1–0.2, 150 µs: B3 on 0.25 mm cells, ratio 1.06, +1.7 % in f_i;
@@ -287,21 +291,29 @@ impl ShpbModel {
         let normal_force = |k: usize| {
             contact.map_or(0.0, |c| -c.reaction(k).dot(&c.planes[k].normal.into_inner()))
         };
-        let (mut sv, mut v) = (0.0, 0.0);
-        for i in 0..p.len() {
-            let vol = p.volume(i);
-            sv += p.stress[i][(1, 1)] * vol;
-            v += vol;
-        }
+        // Per chunk of points (in parallel), then over the chunks in order: the same bits for
+        // any thread count. Σ σ_yy v, Σ v, elastic and plastic energy.
+        let chunk = |range: std::ops::Range<usize>| {
+            range.fold([0.0; 4], |[sv, v, e, w], i| {
+                let (vol, v0) = (p.volume(i), p.domain[i].volume);
+                let elastic = v0 * s.material.stored_energy(&p.state[i]);
+                [
+                    sv + p.stress[i][(1, 1)] * vol,
+                    v + vol,
+                    e + elastic,
+                    w + v0 * p.state[i].plastic_work,
+                ]
+            })
+        };
+        let chunks: Vec<[f64; 4]> = (0..p.len().div_ceil(RECORD_CHUNK))
+            .into_par_iter()
+            .map(|c| chunk(c * RECORD_CHUNK..((c + 1) * RECORD_CHUNK).min(p.len())))
+            .collect();
+        let [sv, v, elastic, plastic] =
+            chunks.iter().fold([0.0; 4], |a, b| std::array::from_fn(|k| a[k] + b[k]));
         let height = contact.map_or(self.height0, |c| {
             c.origin(INCIDENT, s.time).y - c.origin(TRANSMISSION, s.time).y
         });
-        let energy = |i: usize| {
-            let v0 = p.domain[i].volume;
-            (v0 * s.material.stored_energy(&p.state[i]), v0 * p.state[i].plastic_work)
-        };
-        let (elastic, plastic) =
-            (0..p.len()).map(energy).fold((0.0, 0.0), |(e, w), (de, dw)| (e + de, w + dw));
         HistoryRow {
             time_s: s.time,
             f_i_N: normal_force(INCIDENT),
@@ -450,7 +462,9 @@ fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
 
 /// Largest distance of a domain corner from the loading axis (x = z = 0), m.
 pub fn max_radius(p: &Particles) -> f64 {
-    (0..p.len()).flat_map(|i| p.corners(i)).map(|c| c.x.hypot(c.z)).fold(0.0, f64::max)
+    let r2 = |i: usize| p.corners(i).iter().map(|c| c.x * c.x + c.z * c.z).fold(0.0, f64::max);
+    // A max-reduction is exact, so independent of the split.
+    (0..p.len()).into_par_iter().map(r2).reduce(|| 0.0, f64::max).sqrt()
 }
 
 /// Run `model` to its end time, calling `observe(model)` after every step. Stops at the first
