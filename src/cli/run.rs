@@ -78,12 +78,6 @@ pub fn run(args: &RunArgs) -> CliResult {
         "final forces: f_i = {:.4e} N, f_t = {:.4e} N, f_a = {:.4e} N; height {:.4e} m, max radius {:.4e} m",
         s.final_f_i_N, s.final_f_t_N, s.final_f_a_N, s.final_height_m, s.max_radius_m
     );
-    if s.softened_points > 0 {
-        println!(
-            "penalty {:.3e} N/m, softened for the {} lightest material points (contact.penalty_cap)",
-            s.penalty_N_per_m, s.softened_points
-        );
-    }
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }

@@ -237,8 +237,11 @@ struct LocalSystem<T> {
     stress: PrincipalStress<T>,
     /// Von Mises stress of `stress`, Pa.
     q: T,
+    /// Flow direction `m = ∂q/∂τ` at `x`.
+    m: [T; 3],
+    /// `∂Y/∂Δα` of the flow stress at `x`, Pa.
+    d_flow: T,
     residual: [T; 4],
-    jacobian: [[T; 4]; 4],
     norm: f64,
 }
 
@@ -562,7 +565,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         for j in 0..3 {
             let mut rhs = [zero; 4];
             rhs[j] = T::from(1.0);
-            let col = solve4(sys.jacobian, rhs)
+            let col = solve4(self.jacobian(&sys, &step), rhs)
                 .ok_or(MaterialError::NoConvergence { iterations: 0, residual: f64::NAN })?;
             for i in 0..3 {
                 deps[i][j] = col[i];
@@ -581,7 +584,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// One Newton step `x ← x − J⁻¹R`, halving it while the residual norm grows (or `Δα < 0`);
     /// `None` if the Jacobian is singular or no halved step helps.
     fn newton_step(&self, sys: LocalSystem<T>, step: &Step<T>) -> Option<LocalSystem<T>> {
-        let delta = solve4(sys.jacobian, sys.residual)?;
+        let delta = solve4(self.jacobian(&sys, step), sys.residual)?;
         let mut scale = 1.0;
         for _ in 0..=MAX_HALVINGS {
             let mut x = sys.x;
@@ -599,20 +602,41 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         None
     }
 
-    /// Residual `R` and Jacobian `∂R/∂x` of the return (Eq. 13) at `x = (ε, Δα)`:
-    /// `R_ε = ε − ε_trial + Δα·m(ε)`, `R_4 = (q(ε) − Y(Δα, q(ε))) / 3μ` with the flow stress
-    /// `Y` (Eq. 10 for the paper's law).
+    /// Residual `R` of the return (Eq. 13) at `x = (ε, Δα)`: `R_ε = ε − ε_trial + Δα·m(ε)`,
+    /// `R_4 = (q(ε) − Y(Δα, q(ε))) / 3μ` with the flow stress `Y` (Eq. 10 for the paper's law);
+    /// [`PrincipalLaw::jacobian`] gives `∂R/∂x` from it when a Newton step needs it.
     fn local_system(&self, x: [T; 4], step: &Step<T>) -> LocalSystem<T> {
         let eps = [x[0], x[1], x[2]];
         let da = if step.log_offset.is_some() { x[3].exp() } else { x[3] };
         let stress = self.elasticity.principal_stress(&eps);
-        let d = &stress.moduli;
         let (q, m) = von_mises_flow(&stress.tau);
         let flow = self.flow(step, da, x[3]);
         let scale = (self.elasticity.mu * 3.0).recip();
+        let mut residual = [T::from(0.0); 4];
+        for i in 0..3 {
+            residual[i] = eps[i] - step.eps_trial[i] + da * m[i];
+        }
+        residual[3] = (q - flow.stress) * scale;
+        let norm = residual.iter().map(|r| r.re() * r.re()).sum::<f64>().sqrt();
+        LocalSystem {
+            x,
+            delta_alpha: da,
+            stress,
+            q,
+            m,
+            d_flow: flow.d_delta_alpha,
+            residual,
+            norm: if norm.is_finite() { norm } else { f64::INFINITY },
+        }
+    }
+
+    /// The Jacobian `∂R/∂x` of [`PrincipalLaw::local_system`]'s residual at `sys`.
+    fn jacobian(&self, sys: &LocalSystem<T>, step: &Step<T>) -> [[T; 4]; 4] {
+        let (d, m, da) = (&sys.stress.moduli, &sys.m, sys.delta_alpha);
+        let scale = (self.elasticity.mu * 3.0).recip();
         let zero = T::from(0.0);
         // ∂m/∂ε = N·D with N = [(3/2)(I − 11ᵀ/3) − m mᵀ] / q.
-        let q_inv = q.recip();
+        let q_inv = sys.q.recip();
         let mut n = [[zero; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
@@ -620,10 +644,8 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
                 n[i][j] = (T::from(p) - m[i] * m[j]) * q_inv;
             }
         }
-        let mut residual = [zero; 4];
         let mut jacobian = [[zero; 4]; 4];
         for i in 0..3 {
-            residual[i] = eps[i] - step.eps_trial[i] + da * m[i];
             for j in 0..3 {
                 let nd = n[i][0] * d[0][j] + n[i][1] * d[1][j] + n[i][2] * d[2][j];
                 jacobian[i][j] = da * nd + if i == j { 1.0 } else { 0.0 };
@@ -632,22 +654,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             }
             jacobian[i][3] = if step.log_offset.is_some() { m[i] * da } else { m[i] };
         }
-        residual[3] = (q - flow.stress) * scale;
-        jacobian[3][3] = -flow.d_delta_alpha * scale;
+        jacobian[3][3] = -sys.d_flow * scale;
         if step.log_offset.is_some() {
             // ∂/∂ln Δα = Δα ∂/∂Δα
             jacobian[3][3] *= da;
         }
-        let norm = residual.iter().map(|r| r.re() * r.re()).sum::<f64>().sqrt();
-        LocalSystem {
-            x,
-            delta_alpha: da,
-            stress,
-            q,
-            residual,
-            jacobian,
-            norm: if norm.is_finite() { norm } else { f64::INFINITY },
-        }
+        jacobian
     }
 }
 

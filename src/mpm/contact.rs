@@ -156,13 +156,6 @@ impl ContactPoints {
     pub fn penalty_time_step(self, point_mass: f64, penalty: f64) -> f64 {
         2.0 * (self.mass_share() * point_mass / (self.penalty_share() * penalty)).sqrt()
     }
-
-    /// The largest penalty per unit mass of a material point, κ/m (N/(m·kg)), whose contact
-    /// points are stable on their springs up to a step of `spring_step` (s): the inverse of
-    /// [`ContactPoints::penalty_time_step`], `4 m_c / (κ_c T²)` with the shares above.
-    pub fn penalty_per_mass(self, spring_step: f64) -> f64 {
-        4.0 * self.mass_share() / (self.penalty_share() * spring_step * spring_step)
-    }
 }
 
 /// A contact point went deeper into a plane than the bound allows.
@@ -217,16 +210,17 @@ impl ImpedanceDrive {
 }
 
 /// The displacement u (m) of an impedance-driven plane over one step of `dt` (s): the root of
-/// `Σ_a κ_a max(0, u − g_a) = load − Z u / Δt`, with `springs` the pairs (g_a, κ_a) of the gap
-/// (m) and stiffness (N/m) of the contact points within reach at the start of the step, `load`
-/// (N) and `impedance` Z (N·s/m) of the load path.
+/// `κ Σ_a max(0, u − g_a) = load − Z u / Δt`, with `gaps` g_a the gaps (m) of the contact points
+/// within reach at the start of the step, `stiffness` κ each (N/m), `load` (N) and `impedance`
+/// Z (N·s/m) of the load path.
 ///
 /// Newton from `guess` (the last step's u): the left side is convex and piecewise linear in u,
 /// so after at most one step the iterates approach the root from above, each on a piece with
 /// fewer springs, and the root is exact (to round-off) once the piece holds it: at most
-/// `springs.len() + 2` iterations, usually two.
+/// `gaps.len() + 2` iterations, usually two.
 pub fn impedance_step(
-    springs: &[(f64, f64)],
+    gaps: &[f64],
+    stiffness: f64,
     load: f64,
     impedance: f64,
     dt: f64,
@@ -234,12 +228,12 @@ pub fn impedance_step(
 ) -> f64 {
     let damping = impedance / dt;
     let mut u = guess.min(load / damping);
-    for _ in 0..springs.len() + 3 {
-        let (stiffness, pull) = springs
+    for _ in 0..gaps.len() + 3 {
+        let (count, sum) = gaps
             .iter()
-            .filter(|(g, _)| *g < u)
-            .fold((0.0, 0.0), |(k_sum, kg_sum), (g, k)| (k_sum + k, kg_sum + k * g));
-        let next = (load + pull) / (stiffness + damping);
+            .filter(|&&g| g < u)
+            .fold((0.0, 0.0), |(count, sum), &g| (count + 1.0, sum + g));
+        let next = (load + stiffness * sum) / (stiffness * count + damping);
         if next == u {
             break;
         }
@@ -255,9 +249,6 @@ pub struct Contact {
     pub planes: Vec<RigidPlane>,
     /// Penalty stiffness (per material point) and friction.
     pub law: PenaltyLaw,
-    /// Penalty stiffness of each material point, N/m: `law.penalty`, or less for a point that
-    /// [`Contact::cap_penalty`] softened.
-    point_penalty: Vec<f64>,
     /// Which points of a domain come into contact.
     pub points: ContactPoints,
     /// Deepest penetration tolerated before the run is declared unstable, m.
@@ -273,9 +264,8 @@ pub struct Contact {
     pair_gaps: Vec<f64>,
     /// Per material point: what the last pass found of its pairs.
     flags: Vec<PointFlags>,
-    /// Per plane: the (gap m, stiffness N/m) of the contact points within reach of its drive
-    /// this step (scratch of the solve).
-    reach_gaps: Vec<Vec<(f64, f64)>>,
+    /// Per plane: the gaps within reach of its drive this step (scratch of the solve), m.
+    reach_gaps: Vec<Vec<f64>>,
     /// Per plane: its origin this step, m.
     origins: Vec<Vector3<f64>>,
     /// Per plane: `None` if prescribed, else the reach of its drive this step, m.
@@ -288,10 +278,7 @@ struct PassContext<'a> {
     origins: &'a [Vector3<f64>],
     /// Per plane: `None` if prescribed, else the reach of its drive this step (m).
     reach: &'a [Option<f64>],
-    /// Coulomb friction coefficient.
-    friction: f64,
-    /// The share of a point's penalty one contact point carries.
-    share: f64,
+    law: PenaltyLaw,
     nc: usize,
     points: ContactPoints,
     g: Vector3<f64>,
@@ -382,7 +369,6 @@ impl Contact {
             reach: vec![None; k],
             planes,
             law,
-            point_penalty: vec![law.penalty; n],
             points,
             max_penetration,
             attachments: vec![None; pairs],
@@ -390,22 +376,6 @@ impl Contact {
             pair_gaps: vec![0.0; pairs],
             flags: vec![PointFlags::default(); n],
         }
-    }
-
-    /// Soften the penalty of light points: κ_p = min(κ, `per_mass` · m_p) for the material
-    /// points of `masses` (kg), with `per_mass` in N/(m·kg) (see
-    /// [`ContactPoints::penalty_per_mass`]), so that no contact point's spring binds the time
-    /// step below the one `per_mass` was chosen for (the mass-scaled "soft constraint" penalty
-    /// of explicit FE codes). Returns how many points were softened.
-    pub fn cap_penalty(&mut self, masses: &[f64], per_mass: f64) -> usize {
-        let kappa = self.law.penalty;
-        self.point_penalty = masses.iter().map(|m| kappa.min(per_mass * m)).collect();
-        self.point_penalty.iter().filter(|&&k| k < kappa).count()
-    }
-
-    /// The penalty stiffness of material point `i`, N/m.
-    pub fn point_penalty(&self, i: usize) -> f64 {
-        self.point_penalty[i]
     }
 
     /// Let plane `k` move by `drive` from now on instead of as prescribed (its `velocity` is
@@ -452,12 +422,8 @@ impl Contact {
 
     /// Elastic energy in the penalty springs this step, `Σ |f|² / (2 κ_c)` over all pairs, J.
     pub fn penalty_energy(&self) -> f64 {
-        let per_point = (self.planes.len() * self.points.per_domain()).max(1);
-        let share = self.points.penalty_share();
-        let pairs = self.pair_forces.chunks(per_point).zip(&self.point_penalty);
-        pairs
-            .map(|(f, k)| f.iter().map(|f| f.norm_squared()).sum::<f64>() / (2.0 * k * share))
-            .sum()
+        let stiffness = self.law.penalty * self.points.penalty_share();
+        self.pair_forces.iter().map(|f| f.norm_squared()).sum::<f64>() / (2.0 * stiffness)
     }
 
     /// Number of contact points (material points or corners) in contact with plane `k`.
@@ -515,17 +481,18 @@ impl Contact {
     ) -> (usize, f64) {
         let nc = self.points.per_domain();
         let per_point = (self.planes.len() * nc).max(1);
+        let law =
+            PenaltyLaw { penalty: self.law.penalty * self.points.penalty_share(), ..self.law };
         let cx = PassContext {
             planes: &self.planes,
             origins: &self.origins,
             reach: &self.reach,
-            friction: self.law.friction,
-            share: self.points.penalty_share(),
+            law,
             nc,
             points: self.points,
             g,
         };
-        let (x, mass, kappa) = (&p.x, &p.mass, &self.point_penalty);
+        let (x, mass) = (&p.x, &p.mass);
         p.external_force
             .par_iter_mut()
             .zip(p.corner_force.par_iter_mut())
@@ -546,7 +513,6 @@ impl Contact {
                     return (usize::MAX, f64::NEG_INFINITY);
                 }
                 let contact_points = cx.contact_points(&x[i], &corners[i]);
-                let law = PenaltyLaw { penalty: kappa[i] * cx.share, friction: cx.friction };
                 let mut depth = f64::NEG_INFINITY;
                 let mut near = false;
                 for (k, plane) in cx.planes.iter().enumerate() {
@@ -568,7 +534,7 @@ impl Contact {
                             }
                             (Some(band), true) if gaps[s] >= band => {}
                             _ => {
-                                forces[s] = law.force_at(origin, &n, xa, &mut attach[s]);
+                                forces[s] = cx.law.force_at(origin, &n, xa, &mut attach[s]);
                                 depth = depth.max(-(xa - origin).dot(&n));
                             }
                         }
@@ -592,14 +558,13 @@ impl Contact {
         let per_point = self.planes.len() * nc;
         let gaps = &mut self.reach_gaps[k];
         gaps.clear();
-        let share = self.points.penalty_share();
         for (i, _) in self.flags.iter().enumerate().filter(|(_, f)| f.in_reach) {
             let slots = &self.pair_gaps[i * per_point + k * nc..i * per_point + (k + 1) * nc];
-            let stiffness = self.point_penalty[i] * share;
-            gaps.extend(slots.iter().filter(|&&gap| gap < band).map(|&gap| (gap, stiffness)));
+            gaps.extend(slots.iter().filter(|&&gap| gap < band));
         }
+        let stiffness = self.law.penalty * self.points.penalty_share();
         let guess = drive.velocity * dt;
-        let u = impedance_step(gaps, drive.load, drive.impedance, dt, guess);
+        let u = impedance_step(gaps, stiffness, drive.load, drive.impedance, dt, guess);
         let velocity = u / dt;
         self.drives[k] = Some(ImpedanceDrive {
             displacement: drive.displacement + u,
@@ -688,46 +653,46 @@ mod tests {
         assert!((f - Vector3::new(0.0, 100.0, 0.0)).norm() < 1e-9);
     }
 
-    /// `Σ κ_a max(0, u − g_a) − (load − Z u / Δt)`, the residual of the impedance step.
-    fn residual(springs: &[(f64, f64)], load: f64, z: f64, dt: f64, u: f64) -> f64 {
-        springs.iter().map(|(g, k)| k * (u - g).max(0.0)).sum::<f64>() - (load - z * u / dt)
+    /// `κ Σ max(0, u − g) − (load − Z u / Δt)`, the residual of the impedance step.
+    fn residual(gaps: &[f64], k: f64, load: f64, z: f64, dt: f64, u: f64) -> f64 {
+        k * gaps.iter().map(|g| (u - g).max(0.0)).sum::<f64>() - (load - z * u / dt)
     }
 
     #[test]
     fn impedance_step_matches_free_flight_equal_springs_and_bisection() {
         let (k, z, dt, load) = (2.5e7, 6.25e3, 1e-8, 1.6e5);
         // Nothing within reach: the plane moves freely, u = load Δt / Z.
-        let free = impedance_step(&[(1.0, k), (2.0, k)], load, z, dt, 0.0);
+        let free = impedance_step(&[1.0, 2.0], k, load, z, dt, 0.0);
         assert!((free - load * dt / z).abs() < 1e-15 * free, "free flight {free}");
         // N equal gaps g0 all in contact: u = (load + κ N g0) / (κ N + Z/Δt).
         let (n, g0) = (300, -1e-9);
-        let springs = vec![(g0, k); n];
+        let gaps = vec![g0; n];
         let exact = (load + k * n as f64 * g0) / (k * n as f64 + z / dt);
-        let u = impedance_step(&springs, load, z, dt, 0.0);
+        let u = impedance_step(&gaps, k, load, z, dt, 0.0);
         assert!((u - exact).abs() < 1e-12 * exact.abs(), "{u} vs {exact}");
-        // Scattered gaps and stiffnesses (softened points), several starting guesses: the root
-        // of the residual, which bisection finds independently (the residual increases in u).
+        // Scattered gaps, several starting guesses: the root of the residual, which bisection
+        // finds independently (the residual increases in u).
         let mut seed = 7u64;
-        let mut uniform = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let springs: Vec<(f64, f64)> =
-            (0..500).map(|_| ((uniform() - 0.7) * 2e-7, k * (0.2 + uniform()))).collect();
+        let gaps: Vec<f64> = (0..500)
+            .map(|_| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.7) * 2e-7
+            })
+            .collect();
         let (mut lo, mut hi) = (-1e-5, load * dt / z);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
-            if residual(&springs, load, z, dt, mid) > 0.0 {
+            if residual(&gaps, k, load, z, dt, mid) > 0.0 {
                 hi = mid;
             } else {
                 lo = mid;
             }
         }
         for guess in [0.0, -1e-6, 1e-6, hi] {
-            let u = impedance_step(&springs, load, z, dt, guess);
+            let u = impedance_step(&gaps, k, load, z, dt, guess);
             assert!((u - hi).abs() < 1e-12 * hi.abs(), "guess {guess}: {u} vs bisection {hi}");
             let scale = load.abs();
-            assert!(residual(&springs, load, z, dt, u).abs() < 1e-9 * scale);
+            assert!(residual(&gaps, k, load, z, dt, u).abs() < 1e-9 * scale);
         }
     }
 }

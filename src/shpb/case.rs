@@ -186,25 +186,26 @@ pub struct ContactSpec {
     /// once friction barrels the rim) or `"material_points"` (the paper: contact of the domain
     /// centroids, with a mesh-dependent onset and f_i = σV/H).
     pub points: ContactPoints,
-    /// `"auto"` (the default): a point so light that its penalty spring would bind the time
-    /// step below the grid's gets a softer one, κ_p = min(κ, (2 s/Δt)² m_p / share), so the
-    /// step is the grid's (the mass-scaled penalty of explicit FE codes' soft constraints); it
-    /// acts only where the spring would bind, so a case at dt = 5e-9 s is unchanged. `"none"`:
-    /// every point has the same κ and the lightest one bounds the step (before the fifth
-    /// session).
-    pub penalty_cap: PenaltyCap,
+    /// What bounds the automatic time step besides the grid: `"points"` (the default) also the
+    /// lightest contact point's spring limit 2√(m_c/κ_c); `"grid"` with the automatic penalty
+    /// only the grid's (the springs act on grid nodes that carry several points' mass, so the
+    /// point limit is conservative: within 0.2 % of dt = 5e-9 s at 1.6 × it on B0–B3/G2 and the
+    /// paper's B5/G4, but +16 % in f_i, silently, on B4/G2 at 2.3 × it; the run warns). An explicit
+    /// `penalty` always bounds the step.
+    pub penalty_bound: PenaltyBound,
 }
 
-/// Whether the penalty of light points is capped so that it never binds the time step (case
-/// key `contact.penalty_cap`).
+/// Whether the penalty springs of the contact points bound the automatic time step (case key
+/// `contact.penalty_bound`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum PenaltyCap {
-    /// Cap κ_p at the stiffness whose spring is stable at the step (the default).
+pub enum PenaltyBound {
+    /// The lightest contact point's spring limit bounds the step too (the default).
     #[default]
-    Auto,
-    /// The same κ for every point.
-    None,
+    Points,
+    /// With the automatic penalty the grid alone bounds the step (faster; check it once
+    /// against dt = 5e-9 s, see the README).
+    Grid,
 }
 
 impl Default for ContactSpec {
@@ -213,7 +214,7 @@ impl Default for ContactSpec {
             friction: 0.1,
             penalty: AutoOr::Auto(AutoKeyword::Auto),
             points: ContactPoints::Faces,
-            penalty_cap: PenaltyCap::Auto,
+            penalty_bound: PenaltyBound::Points,
         }
     }
 }

@@ -7,7 +7,7 @@
 //! bar waves and the gauge records.
 
 use super::bars::{BarLoading, IncidentWave};
-use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyCap};
+use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::HistoryRow;
 use crate::limits;
 use crate::mesh::HexMesh;
@@ -94,7 +94,8 @@ pub struct StableTimeStep {
     /// Grid CFL limit `min(dx, dy, dz) / c_p`, with `c_p = sqrt((λ + 2μ)/ρ)`.
     pub grid: f64,
     /// Penalty limit of the lightest contact point on its spring
-    /// ([`crate::mpm::ContactPoints::penalty_time_step`]).
+    /// ([`crate::mpm::ContactPoints::penalty_time_step`]); infinite where the springs do not
+    /// bound the step (`contact.penalty_bound = "grid"` with the automatic penalty).
     pub penalty: f64,
 }
 
@@ -153,8 +154,6 @@ pub struct ShpbModel {
     pub n_steps: usize,
     /// The bars of a bar-loaded case (`None`: the paper's prescribed velocity).
     pub bars: Option<BarLoading>,
-    /// Material points whose penalty the cap softened ([`crate::mpm::Contact::cap_penalty`]).
-    pub softened_points: usize,
     /// What the case asks of the method that it may not deliver (the run goes ahead; the CLI
     /// prints these and summary.json keeps them).
     pub warnings: Vec<String>,
@@ -182,6 +181,22 @@ fn resolution_warning(size: f64, spacing: f64) -> Option<String> {
             limits::approx(size),
             limits::approx(size / spacing),
             limits::approx(spacing)
+        )
+    })
+}
+
+/// The warning for a step `dt` beyond `spring_step`, the step the lightest contact point's
+/// spring allows (s), if the springs were left out of the bound (`contact.penalty_bound`).
+fn spring_warning(dt: f64, spring_step: f64) -> Option<String> {
+    (dt > spring_step * (1.0 + 1e-9)).then(|| {
+        format!(
+            "contact.penalty_bound = \"grid\": the step {} s is {} × the lightest contact \
+             point's stable spring step ({} s); measured within 0.2 % of dt = 5e-9 s up to \
+             1.6 × (B0–B3 on G2, the paper's B5/G4) but +16 % in f_i on B4/G2 (2.3 ×): \
+             compare one run with dt = 5e-9 s",
+            limits::approx(dt),
+            limits::approx(dt / spring_step),
+            limits::approx(spring_step)
         )
     })
 }
@@ -216,14 +231,14 @@ impl ShpbModel {
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
         let points = case.contact.points;
         let grid_limit = spacing.min() / (modulus / density).sqrt();
-        // With the cap, the light points' springs are fitted to the grid-bound step.
-        let per_mass = (case.contact.penalty_cap == PenaltyCap::Auto).then(|| {
-            let dt = case.time.dt.value().unwrap_or(grid_safety(case.time.safety) * grid_limit);
-            points.penalty_per_mass(dt / penalty_safety(case.time.safety, points))
-        });
-        let lightest = per_mass.map_or(penalty, |c| penalty.min(c * m_min));
-        let stable_dt =
-            StableTimeStep { grid: grid_limit, penalty: points.penalty_time_step(m_min, lightest) };
+        // The springs of the automatic penalty do not bound the step unless asked to.
+        let springs_bound = case.contact.penalty_bound == PenaltyBound::Points
+            || case.contact.penalty.value().is_some();
+        let penalty_limit = points.penalty_time_step(m_min, penalty);
+        let stable_dt = StableTimeStep {
+            grid: grid_limit,
+            penalty: if springs_bound { penalty_limit } else { f64::INFINITY },
+        };
         let dt_target = match case.time.dt.value() {
             Some(dt) if dt > stable_dt.limit() => {
                 return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
@@ -243,14 +258,16 @@ impl ShpbModel {
         let n = particles.len();
         let mut solver = Solver::new(particles, Grid::new(spacing, limits), material, dt);
         let mut contact = Contact::new(planes, law, points, size, n);
-        let softened_points =
-            per_mass.map_or(0, |c| contact.cap_penalty(&solver.particles.mass, c));
         if let Some(bars) = &bars {
             contact.set_drive(INCIDENT, bars.drive(true, 0.0));
             contact.set_drive(TRANSMISSION, bars.drive(false, 0.0));
         }
         solver.contact = Some(contact);
-        let warnings = resolution_warning(size, spacing.min()).into_iter().collect();
+        let spring_step = penalty_safety(case.time.safety, points) * penalty_limit;
+        let warnings = resolution_warning(size, spacing.min())
+            .into_iter()
+            .chain(spring_warning(dt, spring_step))
+            .collect();
         Ok(ShpbModel {
             solver,
             area0: volume0 / height0,
@@ -258,7 +275,6 @@ impl ShpbModel {
             stable_dt,
             n_steps,
             bars,
-            softened_points,
             warnings,
         })
     }

@@ -388,7 +388,6 @@ fn summarize(
         dt_s: s.dt,
         dt_stable_s: m.stable_dt.limit(),
         penalty_N_per_m: s.contact.as_ref().map_or(0.0, |c| c.law.penalty),
-        softened_points: m.softened_points,
         wall_s,
         time_reached_s: s.time,
         peak_f_i_N: peak(|r| r.f_i_N),

@@ -135,10 +135,6 @@ pub struct RunSummary {
     pub dt_stable_s: f64,
     /// Penalty stiffness used, N/m.
     pub penalty_N_per_m: f64,
-    /// Material points whose penalty `contact.penalty_cap` softened below it (the light ones
-    /// whose spring would otherwise bind the time step).
-    #[serde(default)]
-    pub softened_points: usize,
     /// Wall-clock time, s.
     pub wall_s: f64,
     /// Simulated time reached, s.
@@ -307,7 +303,6 @@ impl RunSummary {
             dt_s: 0.0,
             dt_stable_s: 0.0,
             penalty_N_per_m: 0.0,
-            softened_points: 0,
             wall_s,
             time_reached_s: 0.0,
             peak_f_i_N: 0.0,

@@ -118,14 +118,8 @@ fn friction_and_hardening_are_recovered_jointly_from_noisy_forces_within_their_e
     start.material = offset_material();
     let all: Vec<ModelParam> = HARDENING.iter().copied().chain([ModelParam::Friction]).collect();
     let result = fit(&start, target, &all, &dir);
-    // σ_μ measured 0.011 (time.safety 0.5) and 0.013 (safety auto): at most 10 % of μ; σ_η
-    // 5.3 % of η since the penalty cap (the grid-bound step samples the forces more coarsely).
-    let bound = |p| match p {
-        ModelParam::Friction => 0.1,
-        ModelParam::Hardening(Param::HardeningExponent) => 0.08,
-        _ => 0.05,
-    };
-    assert_within_errors(&result, &truth, bound);
+    // σ_μ measured 0.011 (time.safety 0.5) and 0.013 (safety auto): at most 10 % of μ.
+    assert_within_errors(&result, &truth, |p| if p == ModelParam::Friction { 0.1 } else { 0.05 });
     println!(
         "{} iterations, {} runs, stopped: {}",
         result.iterations.len() - 1,

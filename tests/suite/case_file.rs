@@ -101,8 +101,7 @@ fn run_refuses_an_unstable_time_step_with_both_numbers() {
 fn run_writes_history_summary_snapshots_and_plot() {
     let dir = tmp("run");
     let text = "name = \"tiny\"\n[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n\
-                [loading]\nvelocity = 40.0\nend_time = 8e-6\n[time]\ndt = \"auto\"\n[output]\nsnapshots = 2\n\
-                history_interval = 2e-7\n";
+                [loading]\nvelocity = 40.0\nend_time = 8e-6\n[time]\ndt = \"auto\"\n[output]\nsnapshots = 2\n";
     let case = write(&dir, "tiny.toml", text);
     let out_dir = dir.join("out");
     let out =
@@ -116,8 +115,7 @@ fn run_writes_history_summary_snapshots_and_plot() {
         .skip(1)
         .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
         .collect();
-    // A row every 2e-7 s over 8 µs (the grid-bound step is shorter than that).
-    assert!(rows.len() >= 40, "{} rows", rows.len());
+    assert!(rows.len() >= 80, "{} rows", rows.len());
     assert!(rows.iter().all(|r| r.len() == shpb_study::shpb::HISTORY_COLUMNS.len()));
     assert!(rows.iter().any(|r| r[1] > 1e3), "no force on s_i");
     let summary: serde_json::Value = serde_json::from_str(

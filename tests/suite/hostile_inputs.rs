@@ -227,7 +227,7 @@ fn bad_case_values_are_refused_with_key_value_and_range() {
         run_case("safety 2", "[time]\nsafety = 2.0\n", &["time.safety", "2", "<= 1"]),
         run_case("history interval 1 s", "[output]\nhistory_interval = 1.0\n", &["output.history_interval", "1", "loading.end_time"]),
         run_case("history interval 1.5e-12 s", "[output]\nhistory_interval = 1.5e-12\n", &["output.history_interval", "1.5e-12", "history rows"]),
-        run_case("1 s of simulated time", "[grid]\npreset = \"G4\"\n[loading]\nend_time = 1.0\n[time]\ndt = \"auto\"\n[output]\nhistory_interval = 1e-3\n", &["time steps", "1e7", "loading.end_time"]),
+        run_case("1 s of simulated time", "[loading]\nend_time = 1.0\n[time]\ndt = \"auto\"\n[output]\nhistory_interval = 1e-3\n", &["time steps", "1e7", "loading.end_time"]),
         run_case("2e11 material-point steps", "[specimen]\nmesh = \"B6\"\n[grid]\npreset = \"G4\"\n[loading]\nend_time = 0.05\n[time]\ndt = 1e-8\n[output]\nhistory_interval = 1e-6\n", &["material-point steps", "1e11", "36556 material points"]),
         run_case("mesh in mm", "[specimen]\nmesh = \"mm.msh\"\n", &["specimen.mesh", "mm.msh", "1000 × too large"]),
         run_case("missing mesh file", "[specimen]\nmesh = \"no_such.msh\"\n", &["no_such.msh"]),

@@ -12,7 +12,7 @@ use nalgebra::Matrix3;
 use shpb_study::material::{uniaxial_curve, MaterialParams, RateLaw, UniaxialLoading};
 use shpb_study::mesh::specimen_mesh;
 use shpb_study::mpm::ContactPoints;
-use shpb_study::shpb::case::{AutoKeyword, AutoOr, PenaltyCap};
+use shpb_study::shpb::case::{AutoKeyword, AutoOr, PenaltyBound};
 use shpb_study::shpb::model::{self, ShpbModel};
 use shpb_study::shpb::{Case, HistoryRow};
 
@@ -64,8 +64,8 @@ fn forces(material: &MaterialParams) -> Vec<(usize, HistoryRow)> {
     case.time.safety = AutoOr::Value(0.5);
     // And the contact it was written with (the default became face contact since).
     case.contact.points = ContactPoints::Corners;
-    // And every point on the same penalty (the cap of light points came later still).
-    case.contact.penalty_cap = PenaltyCap::None;
+    // And the step bound by the corner springs (later the grid alone bounds it).
+    case.contact.penalty_bound = PenaltyBound::Points;
     case.material = material.clone();
     let mesh =
         specimen_mesh(&case.specimen.mesh, case.specimen.diameter, case.specimen.height).unwrap();

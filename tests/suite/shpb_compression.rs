@@ -353,43 +353,41 @@ fn auto_time_step_gives_the_fixed_step_forces() {
 }
 
 #[test]
-fn penalty_cap_lets_the_grid_set_the_step_and_keeps_the_fixed_step_forces() {
-    // B1/G2 with face contact: without the cap its lightest points' springs bind the step; with
-    // it those points get κ_p = (1.8/Δt)² m_p/2 (stable at 0.9 of their limit) and the step is
-    // 0.5 of the grid's. Against dt = 5e-9 s (no point softened there) over 60 µs.
-    let mut fixed = small_case(0.1, 60e-6);
+fn grid_bound_step_keeps_the_fixed_step_forces_at_1_3_times_the_spring_step() {
+    // B2/G2 with face contact, the paper's travel (1.6 mm) at 40 m/s: the lightest contact
+    // point's spring limit 2√(m/2κ) is below the grid's, yet the springs act on grid nodes that
+    // carry several points' mass, so the grid-bound step (contact.penalty_bound = "grid") is
+    // stable here and gives the forces of dt = 5e-9 s, as the default step the springs bound
+    // does. (Not in general: on B4/G2, at 2.3 × the spring step, f_i is 16 % high; README.)
+    let mut fixed = small_case(0.1, 40e-6);
+    fixed.specimen.mesh = "B2".into();
     fixed.grid.preset = "G2".into();
+    fixed.loading.velocity = 40.0;
     fixed.contact.points = ContactPoints::Faces;
     fixed.time.dt = AutoOr::Value(5e-9);
-    let mut capped = fixed.clone();
-    capped.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
-    let mut uncapped = capped.clone();
-    uncapped.contact.penalty_cap = shpb_study::shpb::case::PenaltyCap::None;
-    let (rows_fixed, m_fixed) = run_tail(&fixed, 10e-6);
-    let (rows_capped, m_capped) = run_tail(&capped, 10e-6);
-    assert_eq!(m_fixed.softened_points, 0, "no point is softened at dt = 5e-9 s");
-    assert!(m_capped.softened_points > 0, "B1/G2 has points light enough to be softened");
-    let m_uncapped = build(&uncapped);
-    let grid_step = 0.5 * m_capped.stable_dt.grid;
-    let dt = m_capped.solver.dt;
-    assert!((dt - grid_step).abs() < 1e-3 * grid_step, "{dt:e} s vs 0.5 × grid {grid_step:e} s");
-    assert!(m_uncapped.solver.dt < 0.95 * dt, "the uncapped step {:e} s", m_uncapped.solver.dt);
-    // Every contact point's spring is stable at the step: 0.9 × 2√(m_c/κ_c) ≥ Δt.
-    let (contact, p) =
-        (m_capped.solver.contact.as_ref().expect("contact"), &m_capped.solver.particles);
-    for i in 0..p.len() {
-        let limit = ContactPoints::Faces.penalty_time_step(p.mass[i], contact.point_penalty(i));
-        assert!(0.9 * limit >= dt * (1.0 - 1e-12), "point {i}: limit {limit:e} s at dt {dt:e} s");
+    let mut springs = fixed.clone();
+    springs.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    let mut grid = springs.clone();
+    grid.contact.penalty_bound = shpb_study::shpb::case::PenaltyBound::Grid;
+    let mut last = Vec::new();
+    for case in [&fixed, &grid, &springs] {
+        let (rows, m) = run_tail(case, 1e-7);
+        last.push((rows.last().expect("a row").f_i_N, m.solver.dt, m.stable_dt));
     }
-    let f_fixed = mean(&rows_fixed, |r| r.f_i_N);
-    let f_capped = mean(&rows_capped, |r| r.f_i_N);
-    let diff = (f_capped - f_fixed).abs() / f_fixed;
+    let [(f_fixed, _, _), (f_grid, dt_grid, limits), (f_springs, dt_springs, _)] = last[..] else {
+        unreachable!()
+    };
     eprintln!(
-        "dt {:e} s: f_i = {f_fixed:.2} N; capped dt {dt:e} s ({} softened): f_i = {f_capped:.2} N; \
-         difference {:.3} %",
-        m_fixed.solver.dt,
-        m_capped.softened_points,
-        diff * 100.0
+        "final f_i: {f_fixed:.1} N at 5e-9 s, {f_grid:.1} N at {dt_grid:e} s (grid), \
+         {f_springs:.1} N at {dt_springs:e} s (springs)"
     );
-    assert!(diff < 0.005, "f_i differs by {diff}");
+    // The grid bounds the step: 0.5 of its CFL estimate (rounded to whole steps), larger than the
+    // springs' step here (1.29 ×).
+    assert!((dt_grid - 0.5 * limits.grid).abs() < 1e-2 * dt_grid, "{dt_grid:e} s");
+    assert!(dt_grid > 1.25 * dt_springs, "{dt_grid:e} s vs {dt_springs:e} s");
+    // Measured −0.21 % (grid) and −0.16 % (springs); the bound is issue 15's accuracy gate.
+    for (f, what) in [(f_grid, "grid"), (f_springs, "springs")] {
+        let diff = (f / f_fixed - 1.0).abs();
+        assert!(diff < 0.005, "{what}: f_i {f} N vs {f_fixed} N ({diff:e})");
+    }
 }

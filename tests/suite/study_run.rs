@@ -78,7 +78,6 @@ impl CaseRunner for FakeRunner {
             dt_s: dt,
             dt_stable_s: FAKE_DT_LIMIT,
             penalty_N_per_m: 1e9,
-            softened_points: 0,
             wall_s: 1e-3 * n as f64,
             time_reached_s: case.loading.end_time,
             peak_f_i_N: peak,
