@@ -372,6 +372,9 @@ fn grid_bound_step_keeps_the_fixed_step_forces_at_1_3_times_the_spring_step() {
     let mut last = Vec::new();
     for case in [&fixed, &grid, &springs] {
         let (rows, m) = run_tail(case, 1e-7);
+        // Only the step beyond the springs' says so (the warning run and summary.json carry).
+        let warned = m.warnings.iter().any(|w| w.contains("contact.penalty_bound"));
+        assert_eq!(warned, std::ptr::eq(case, &grid), "{:?}", m.warnings);
         last.push((rows.last().expect("a row").f_i_N, m.solver.dt, m.stable_dt));
     }
     let [(f_fixed, _, _), (f_grid, dt_grid, limits), (f_springs, dt_springs, _)] = last[..] else {
