@@ -231,7 +231,7 @@ impl ShpbModel {
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
         let points = case.contact.points;
         let grid_limit = spacing.min() / (modulus / density).sqrt();
-        // The springs of the automatic penalty do not bound the step unless asked to.
+        // The springs bound the step unless the automatic penalty is left out of the bound.
         let springs_bound = case.contact.penalty_bound == PenaltyBound::Points
             || case.contact.penalty.value().is_some();
         let penalty_limit = points.penalty_time_step(m_min, penalty);
@@ -266,7 +266,7 @@ impl ShpbModel {
         let spring_step = penalty_safety(case.time.safety, points) * penalty_limit;
         let warnings = resolution_warning(size, spacing.min())
             .into_iter()
-            .chain(spring_warning(dt, spring_step))
+            .chain(spring_warning(dt, spring_step).filter(|_| !springs_bound))
             .collect();
         Ok(ShpbModel {
             solver,
