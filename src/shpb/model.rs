@@ -266,7 +266,7 @@ impl ShpbModel {
         let spring_step = penalty_safety(case.time.safety, points) * penalty_limit;
         let warnings = resolution_warning(size, spacing.min())
             .into_iter()
-            .chain(spring_warning(dt, spring_step).filter(|_| !springs_bound))
+            .chain((!springs_bound).then(|| spring_warning(dt, spring_step)).flatten())
             .collect();
         Ok(ShpbModel {
             solver,
