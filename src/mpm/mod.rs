@@ -12,6 +12,7 @@ pub mod cpdi;
 pub mod grid;
 pub mod particles;
 pub mod solver;
+pub mod stability;
 
 pub use contact::{impedance_step, Contact, ContactPoints, ImpedanceDrive, PenaltyLaw, RigidPlane};
 pub use cpdi::CpdiDomain;

@@ -186,25 +186,29 @@ pub struct ContactSpec {
     /// once friction barrels the rim) or `"material_points"` (the paper: contact of the domain
     /// centroids, with a mesh-dependent onset and f_i = σV/H).
     pub points: ContactPoints,
-    /// What bounds the automatic time step besides the grid: `"points"` (the default) also the
-    /// lightest contact point's spring limit 2√(m_c/κ_c); `"grid"` with the automatic penalty
-    /// only the grid's (the springs act on grid nodes that carry several points' mass, so the
-    /// point limit is conservative: within 0.2 % of dt = 5e-9 s at 1.6 × it on B0–B3/G2 and the
-    /// paper's B5/G4, but +16 % in f_i, silently, on B4/G2 at 2.3 × it; the run warns). An explicit
-    /// `penalty` always bounds the step.
+    /// What bounds the automatic time step besides the grid: `"nodal"` (the default) the
+    /// contact springs on the lumped nodal masses they load (a Gershgorin bound,
+    /// [`crate::mpm::stability`]; for `points = "material_points"` the point limit below);
+    /// `"points"` the lightest contact point's spring limit 2√(m_c/κ_c) (the default until the
+    /// sixth session: conservative, 1.4–2.5 × below the nodal bound on B0–B6, since the springs
+    /// act on nodes that carry several points' mass); `"grid"` with the automatic penalty only
+    /// the grid's (within 0.2 % of dt = 5e-9 s where the grid step is below the nodal bound,
+    /// B0–B3/G2 and the paper's B5/G4, but +16 % in f_i, silently, on B4/G2 where it is 1.05 ×
+    /// it; the run warns). An explicit `penalty` always bounds the step.
     pub penalty_bound: PenaltyBound,
 }
 
-/// Whether the penalty springs of the contact points bound the automatic time step (case key
-/// `contact.penalty_bound`).
+/// What bounds the automatic time step besides the grid (case key `contact.penalty_bound`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PenaltyBound {
-    /// The lightest contact point's spring limit bounds the step too (the default).
+    /// The contact springs on the lumped nodal masses (the default).
     #[default]
+    Nodal,
+    /// The lightest contact point on its own spring (conservative).
     Points,
-    /// With the automatic penalty the grid alone bounds the step (faster; check it once
-    /// against dt = 5e-9 s, see the README).
+    /// With the automatic penalty the grid alone (check it once against dt = 5e-9 s, see the
+    /// README).
     Grid,
 }
 
@@ -214,7 +218,7 @@ impl Default for ContactSpec {
             friction: 0.1,
             penalty: AutoOr::Auto(AutoKeyword::Auto),
             points: ContactPoints::Faces,
-            penalty_bound: PenaltyBound::Points,
+            penalty_bound: PenaltyBound::Nodal,
         }
     }
 }

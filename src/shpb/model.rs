@@ -11,6 +11,7 @@ use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::HistoryRow;
 use crate::limits;
 use crate::mesh::HexMesh;
+use crate::mpm::stability::{nodal_spring_step, with_grid};
 use crate::mpm::{
     Contact, ContactPoints, Grid, Particles, PenaltyLaw, RigidPlane, Solver, Unstable,
 };
@@ -159,6 +160,10 @@ pub struct ShpbModel {
     pub warnings: Vec<String>,
 }
 
+/// Contact points within this fraction of the point size of a plane at the start are the ones
+/// in contact there (the specimen's end faces), whose springs the nodal bound counts.
+const CONTACT_BAND: f64 = 0.01;
+
 /// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
 const RECORD_CHUNK: usize = 1024;
 
@@ -185,18 +190,18 @@ fn resolution_warning(size: f64, spacing: f64) -> Option<String> {
     })
 }
 
-/// The warning for a step `dt` beyond `spring_step`, the step the lightest contact point's
-/// spring allows (s), if the springs were left out of the bound (`contact.penalty_bound`).
-fn spring_warning(dt: f64, spring_step: f64) -> Option<String> {
-    (dt > spring_step * (1.0 + 1e-9)).then(|| {
+/// The warning for a step `dt` (s) of `contact.penalty_bound = "grid"` beyond the step the
+/// default takes, `safety` × `spring_limit` (the springs' nodal bound with the grid, s).
+fn spring_warning(dt: f64, spring_limit: f64, safety: f64) -> Option<String> {
+    (dt > safety * spring_limit * (1.0 + 1e-9)).then(|| {
         format!(
-            "contact.penalty_bound = \"grid\": the step {} s is {} × the lightest contact \
-             point's stable spring step ({} s); measured within 0.2 % of dt = 5e-9 s up to \
-             1.6 × (B0–B3 on G2, the paper's B5/G4) but +16 % in f_i on B4/G2 (2.3 ×): \
-             compare one run with dt = 5e-9 s",
+            "contact.penalty_bound = \"grid\": the step {} s is {} × the contact springs' \
+             stable step on the grid nodes ({} s; the default penalty_bound = \"nodal\" takes \
+             {safety} × it); measured within 0.1 % of dt = 5e-9 s up to 1.0 × it, but f_i \
+             +4.9 % at 1.11 × and +16 % at 1.16 × (B4/G2): compare one run with dt = 5e-9 s",
             limits::approx(dt),
-            limits::approx(dt / spring_step),
-            limits::approx(spring_step)
+            limits::approx(dt / spring_limit),
+            limits::approx(spring_limit)
         )
     })
 }
@@ -231,14 +236,23 @@ impl ShpbModel {
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
         let points = case.contact.points;
         let grid_limit = spacing.min() / (modulus / density).sqrt();
-        // The springs bound the step unless the automatic penalty is left out of the bound.
-        let springs_bound = case.contact.penalty_bound == PenaltyBound::Points
-            || case.contact.penalty.value().is_some();
-        let penalty_limit = points.penalty_time_step(m_min, penalty);
-        let stable_dt = StableTimeStep {
-            grid: grid_limit,
-            penalty: if springs_bound { penalty_limit } else { f64::INFINITY },
+        check_size(&case.grid_spacing()?, lo, hi, penalty, modulus * size, case)?;
+        let point_limit = points.penalty_time_step(m_min, penalty);
+        let nodal_limit = {
+            let mut grid = Grid::new(spacing, limits);
+            let planes = shpb_planes(lo.y, hi.y, 0.0);
+            let springs = (points, penalty);
+            nodal_spring_step(&particles, &mut grid, &planes, springs, CONTACT_BAND * size)
+                .map_or(point_limit, |springs| with_grid(springs, grid_limit))
         };
+        // The springs bound the step unless the automatic penalty is left out of the bound.
+        let explicit_penalty = case.contact.penalty.value().is_some();
+        let penalty_limit = match case.contact.penalty_bound {
+            PenaltyBound::Nodal => nodal_limit,
+            PenaltyBound::Grid if !explicit_penalty => f64::INFINITY,
+            PenaltyBound::Points | PenaltyBound::Grid => point_limit,
+        };
+        let stable_dt = StableTimeStep { grid: grid_limit, penalty: penalty_limit };
         let dt_target = match case.time.dt.value() {
             Some(dt) if dt > stable_dt.limit() => {
                 return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
@@ -247,7 +261,6 @@ impl ShpbModel {
             None => stable_dt.step(case.time.safety, points),
         };
         let end = case.loading.end_time;
-        check_size(&case.grid_spacing()?, lo, hi, penalty, modulus * size, case)?;
         check_cost(end, dt_target, particles.len())?;
         let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let dt = end / n_steps as f64;
@@ -263,10 +276,16 @@ impl ShpbModel {
             contact.set_drive(TRANSMISSION, bars.drive(false, 0.0));
         }
         solver.contact = Some(contact);
-        let spring_step = penalty_safety(case.time.safety, points) * penalty_limit;
         let warnings = resolution_warning(size, spacing.min())
             .into_iter()
-            .chain((!springs_bound).then(|| spring_warning(dt, spring_step)).flatten())
+            .chain(
+                penalty_limit
+                    .is_infinite()
+                    .then(|| {
+                        spring_warning(dt, nodal_limit, penalty_safety(case.time.safety, points))
+                    })
+                    .flatten(),
+            )
             .collect();
         Ok(ShpbModel {
             solver,

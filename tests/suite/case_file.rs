@@ -134,9 +134,9 @@ fn run_writes_history_summary_snapshots_and_plot() {
 
 #[test]
 fn unstable_run_names_its_reason_exits_1_and_keeps_its_outputs() {
-    // The plane moves 0.2 mm per step: far deeper than one point's size.
+    // The plane moves 0.86 mm per step: twice the penetration bound (the point size).
     let dir = tmp("unstable");
-    let text = "[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n[loading]\nvelocity = 5000.0\n\
+    let text = "[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n[loading]\nvelocity = 1e4\n\
                 end_time = 20e-6\n[time]\ndt = \"auto\"\n";
     let case = write(&dir, "fast.toml", text);
     let out_dir = dir.join("out");

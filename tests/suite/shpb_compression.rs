@@ -8,7 +8,7 @@ use shpb_study::material::{
 };
 use shpb_study::mesh::specimen_mesh;
 use shpb_study::mpm::ContactPoints;
-use shpb_study::shpb::case::AutoOr;
+use shpb_study::shpb::case::{AutoOr, PenaltyBound};
 use shpb_study::shpb::model::{self, ShpbModel};
 use shpb_study::shpb::{Case, HistoryRow};
 
@@ -353,44 +353,58 @@ fn auto_time_step_gives_the_fixed_step_forces() {
 }
 
 #[test]
-fn grid_bound_step_keeps_the_fixed_step_forces_at_1_3_times_the_spring_step() {
+fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_4_times_the_point_spring_step() {
     // B2/G2 with face contact, the paper's travel (1.6 mm) at 40 m/s: the lightest contact
     // point's spring limit 2√(m/2κ) is below the grid's, yet the springs act on grid nodes that
-    // carry several points' mass, so the grid-bound step (contact.penalty_bound = "grid") is
-    // stable here and gives the forces of dt = 5e-9 s, as the default step the springs bound
-    // does. (Not in general: on B4/G2, at 2.3 × the spring step, f_i is 16 % high; README.)
+    // carry several points' mass; the nodal bound (the default contact.penalty_bound = "nodal")
+    // counts that mass, and its step gives the forces of dt = 5e-9 s. (Beyond it, not in
+    // general: on B4/G2 at 1.11 × it f_i is 4.9 % high; README, studies/nodal-bound.toml.)
     let mut fixed = small_case(0.1, 40e-6);
     fixed.specimen.mesh = "B2".into();
     fixed.grid.preset = "G2".into();
     fixed.loading.velocity = 40.0;
     fixed.contact.points = ContactPoints::Faces;
     fixed.time.dt = AutoOr::Value(5e-9);
-    let mut springs = fixed.clone();
-    springs.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
-    let mut grid = springs.clone();
-    grid.contact.penalty_bound = shpb_study::shpb::case::PenaltyBound::Grid;
-    let mut last = Vec::new();
-    for case in [&fixed, &grid, &springs] {
-        let (rows, m) = run_tail(case, 1e-7);
-        // Only the step beyond the springs' says so (the warning run and summary.json carry).
-        let warned = m.warnings.iter().any(|w| w.contains("contact.penalty_bound"));
-        assert_eq!(warned, std::ptr::eq(case, &grid), "{:?}", m.warnings);
-        last.push((rows.last().expect("a row").f_i_N, m.solver.dt, m.stable_dt));
-    }
-    let [(f_fixed, _, _), (f_grid, dt_grid, limits), (f_springs, dt_springs, _)] = last[..] else {
-        unreachable!()
-    };
-    eprintln!(
-        "final f_i: {f_fixed:.1} N at 5e-9 s, {f_grid:.1} N at {dt_grid:e} s (grid), \
-         {f_springs:.1} N at {dt_springs:e} s (springs)"
-    );
-    // The grid bounds the step: 0.5 of its CFL estimate (rounded to whole steps), larger than the
-    // springs' step here (1.29 ×).
-    assert!((dt_grid - 0.5 * limits.grid).abs() < 1e-2 * dt_grid, "{dt_grid:e} s");
-    assert!(dt_grid > 1.25 * dt_springs, "{dt_grid:e} s vs {dt_springs:e} s");
-    // Measured −0.21 % (grid) and −0.16 % (springs); the bound is issue 15's accuracy gate.
-    for (f, what) in [(f_grid, "grid"), (f_springs, "springs")] {
-        let diff = (f / f_fixed - 1.0).abs();
-        assert!(diff < 0.005, "{what}: f_i {f} N vs {f_fixed} N ({diff:e})");
-    }
+    let mut nodal = fixed.clone();
+    nodal.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    let mut points = nodal.clone();
+    points.contact.penalty_bound = PenaltyBound::Points;
+    let (rows_fixed, _) = run_tail(&fixed, 1e-7);
+    let (rows, m) = run_tail(&nodal, 1e-7);
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    let point_step = build(&points).solver.dt;
+    let (f_fixed, f) = (rows_fixed.last().expect("a row").f_i_N, rows.last().expect("a row").f_i_N);
+    let dt = m.solver.dt;
+    eprintln!("final f_i: {f_fixed:.1} N at 5e-9 s, {f:.1} N at {dt:e} s (nodal bound); the point bound's step {point_step:e} s");
+    // Here the grid bounds the default step (0.5 of its CFL estimate, rounded to whole
+    // steps), 1.4 × the step the point bound allows.
+    assert!((dt - 0.5 * m.stable_dt.grid).abs() < 1e-2 * dt, "{dt:e} s");
+    assert!(dt > 1.25 * point_step, "{dt:e} s vs {point_step:e} s");
+    // Measured −0.21 %; the bound is issue 15's accuracy gate.
+    let diff = (f / f_fixed - 1.0).abs();
+    assert!(diff < 0.005, "f_i {f} N vs {f_fixed} N ({diff:e})");
+}
+
+#[test]
+fn grid_bound_step_beyond_the_nodal_bound_is_warned_with_the_ratio() {
+    // With contact.penalty_bound = "grid" only the grid bounds the step: on B2/G2 that is within
+    // the default's step (0.9 × the springs' nodal bound: no warning), on B4/G2 1.16 × the
+    // nodal bound (f_i +16 %: warned, with the ratio).
+    let mut case = small_case(0.1, 150e-6);
+    case.grid.preset = "G2".into();
+    case.contact.points = ContactPoints::Faces;
+    case.contact.penalty_bound = PenaltyBound::Grid;
+    case.specimen.mesh = "B2".into();
+    assert!(build(&case).warnings.is_empty());
+    case.specimen.mesh = "B4".into();
+    let m = build(&case);
+    let mut nodal = case.clone();
+    nodal.contact.penalty_bound = PenaltyBound::Nodal;
+    let nodal_limit = build(&nodal).stable_dt.penalty;
+    let ratio = m.solver.dt / nodal_limit;
+    eprintln!("{:?}", m.warnings);
+    assert!(ratio > 1.1, "{ratio}");
+    let [w] = &m.warnings[..] else { panic!("one warning: {:?}", m.warnings) };
+    let said = format!("{} ×", shpb_study::limits::approx(ratio));
+    assert!(w.contains("contact.penalty_bound") && w.contains(&said), "{w}");
 }

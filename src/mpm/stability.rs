@@ -1,0 +1,197 @@
+//! The stable time step of the penalty springs on the grid nodes.
+//!
+//! A contact point's spring acts on the grid through the shape functions of the corners that
+//! carry its force, so the springs load the lumped nodal masses, which hold several points'
+//! mass, not the contact point's own. With `ψ_I(c)` the share of contact point c's force that
+//! node I receives (`Σ_I ψ_I = 1`) and `κ_c` its stiffness, the springs' stiffness matrix is
+//! `K_IJ = Σ_c κ_c ψ_I(c) ψ_J(c)`; its row sums are `Σ_c κ_c ψ_I(c)`, so by Gershgorin's theorem
+//! every frequency of `M⁻¹K` is below `ω_max` with `ω_max² = max_I Σ_c κ_c ψ_I(c) / m_I`, and the
+//! central-difference step of the springs alone is stable up to `2 / ω_max`.
+//!
+//! The same nodes also carry the material's stiffness. Gershgorin's row sums add, so
+//! [`with_grid`] adds the grid's CFL frequency `2 c_p / h` (the step `h / c_p`) in squares:
+//! `Δt = 2 / √(ω_max² + (2 c_p / h)²)`. On the SHPB model (studies/nodal-bound.toml) this
+//! combined step separates what was measured: within 0.1 % of dt = 5e-9 s up to 1.005 × it,
+//! +0.2 % at 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
+
+use super::contact::{ContactPoints, RigidPlane};
+use super::grid::Grid;
+use super::particles::Particles;
+use crate::mesh::hex;
+use nalgebra::Vector3;
+
+/// `2 / ω_max` of the contact springs on the nodal masses (module docs), s: the springs of
+/// stiffness `penalty` (N/m per material point, shared as [`ContactPoints::penalty_share`]
+/// says) of the contact points on `points` of `particles` that lie within `band` (m) of one of
+/// `planes` at t = 0 (those in contact at the start), on a `grid` of the solver's spacing
+/// (refitted to the points; its masses are not touched). `None` for contact on the material
+/// points, which start half a layer away from the planes, and if no contact point is within
+/// `band` (a mesh whose ends are not flat); infinite if the points leave the grid's region.
+pub fn nodal_spring_step(
+    particles: &Particles,
+    grid: &mut Grid,
+    planes: &[RigidPlane],
+    (points, penalty): (ContactPoints, f64),
+    band: f64,
+) -> Option<f64> {
+    if points == ContactPoints::MaterialPoints {
+        return None;
+    }
+    let [lo, hi] = particles.corner_bounds();
+    if grid.fit(lo, hi).is_err() {
+        return Some(f64::INFINITY);
+    }
+    let n_nodes = grid.nodes.len();
+    let (mut mass, mut stiffness) = (vec![0.0; n_nodes], vec![0.0; n_nodes]);
+    let add = |x: &Vector3<f64>, to: &mut [f64], amount: f64| {
+        let st = grid.stencil(x);
+        for n in 0..8 {
+            to[st.nodes[n]] += amount * st.weights[n];
+        }
+    };
+    let kappa = penalty * points.penalty_share();
+    for p in 0..particles.len() {
+        let (corners, dom, m) = (particles.corners(p), &particles.domain[p], particles.mass[p]);
+        for a in 0..8 {
+            add(&corners[a], &mut mass, m * dom.weights[a]);
+        }
+        let near = |x: &Vector3<f64>| planes.iter().any(|plane| plane.gap(x, 0.0) < band);
+        match points {
+            ContactPoints::MaterialPoints => {}
+            ContactPoints::Corners => {
+                for xa in corners.iter().filter(|xa| near(xa)) {
+                    add(xa, &mut stiffness, kappa);
+                }
+            }
+            ContactPoints::Faces => {
+                for face in &hex::FACES {
+                    let centre = face.iter().map(|&a| corners[a]).sum::<Vector3<f64>>() * 0.25;
+                    if near(&centre) {
+                        face.iter().for_each(|&a| add(&corners[a], &mut stiffness, 0.25 * kappa));
+                    }
+                }
+            }
+        }
+    }
+    if stiffness.iter().all(|k| *k == 0.0) {
+        return None;
+    }
+    let omega2 = mass
+        .iter()
+        .zip(&stiffness)
+        .filter(|(m, _)| **m > 0.0)
+        .map(|(m, k)| k / m)
+        .fold(0.0, f64::max);
+    Some(2.0 / omega2.sqrt())
+}
+
+/// The stable step of springs whose own step is `springs` (s) on nodes that also carry a
+/// material whose grid CFL step is `grid` (s): `2/√((2/springs)² + (2/grid)²)` (module docs).
+pub fn with_grid(springs: f64, grid: f64) -> f64 {
+    1.0 / (springs.powi(-2) + grid.powi(-2)).sqrt()
+}
+
+/// The bound against the exact stable step of the same springs on the same lumped masses.
+#[cfg(test)]
+mod tests {
+    use super::nodal_spring_step;
+    use crate::material::NeoHooke;
+    use crate::mesh::{box_mesh, hex};
+    use crate::mpm::{ContactPoints, Grid, Particles, RigidPlane};
+    use nalgebra::{DMatrix, DVector, Unit, Vector3};
+
+    /// The planes at the bottom and top of `particles` (normals into the material).
+    fn end_planes(particles: &Particles) -> Vec<RigidPlane> {
+        let [lo, hi] = particles.corner_bounds();
+        [(lo.y, 1.0), (hi.y, -1.0)]
+            .map(|(y, ny)| RigidPlane {
+                origin0: Vector3::new(0.0, y, 0.0),
+                normal: Unit::new_normalize(Vector3::new(0.0, ny, 0.0)),
+                velocity: Vector3::zeros(),
+            })
+            .to_vec()
+    }
+
+    /// `2/√λ_max` of `K v = λ M v` with the lumped masses and the springs' stiffness matrix
+    /// assembled in full (one row of ψ per contact point and direction) and solved densely.
+    fn exact_step(
+        particles: &Particles,
+        grid: &mut Grid,
+        planes: &[RigidPlane],
+        kappa: f64,
+    ) -> f64 {
+        let [lo, hi] = particles.corner_bounds();
+        grid.fit(lo, hi).expect("inside");
+        let n = grid.nodes.len();
+        let mut mass: DVector<f64> = DVector::zeros(n);
+        let mut stiffness: DMatrix<f64> = DMatrix::zeros(n, n);
+        for p in 0..particles.len() {
+            let corners = particles.corners(p);
+            for a in 0..8 {
+                let st = grid.stencil(&corners[a]);
+                for k in 0..8 {
+                    mass[st.nodes[k]] +=
+                        particles.mass[p] * particles.domain[p].weights[a] * st.weights[k];
+                }
+            }
+            for face in &hex::FACES {
+                let centre = face.iter().map(|&a| corners[a]).sum::<Vector3<f64>>() * 0.25;
+                if planes.iter().all(|plane| plane.gap(&centre, 0.0) > 1e-9) {
+                    continue;
+                }
+                let mut psi: DVector<f64> = DVector::zeros(n);
+                for &a in face {
+                    let st = grid.stencil(&corners[a]);
+                    for k in 0..8 {
+                        psi[st.nodes[k]] += 0.25 * st.weights[k];
+                    }
+                }
+                stiffness += &psi * psi.transpose() * kappa;
+            }
+        }
+        // M^{-1/2} K M^{-1/2} on the nodes with mass.
+        let inv_sqrt = mass.map(|m: f64| if m > 0.0 { 1.0 / m.sqrt() } else { 0.0 });
+        let scaled: DMatrix<f64> =
+            DMatrix::from_fn(n, n, |i, j| stiffness[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
+        let lambda = scaled.symmetric_eigenvalues().max();
+        2.0 / lambda.sqrt()
+    }
+
+    #[test]
+    fn nodal_bound_is_a_safe_and_close_estimate_of_the_exact_spring_step() {
+        let material = NeoHooke::from_young(200e9, 0.3, 7800.0);
+        let kappa = 4e7;
+        // Domains of 0.5 mm: on cells as large (aligned: the bound is exact), and on cells
+        // 1.6 × and 2.3 × larger, shifted off the domains (each node carries several points).
+        for (spacing, distortion, tight) in
+            [(0.5e-3, 0.0, 1e-9), (0.8e-3, 0.1, 0.25), (1.15e-3, 0.1, 0.25)]
+        {
+            let mesh = box_mesh([4, 3, 4], [2e-3, 1.5e-3, 2e-3], distortion);
+            let mut particles = Particles::from_mesh(&mesh, &material).expect("mesh");
+            let shift = Vector3::repeat(if spacing > 0.5e-3 { 0.37 * spacing } else { 0.0 });
+            particles.x.iter_mut().for_each(|x| *x += shift);
+            let planes = end_planes(&particles);
+            let mut grid =
+                Grid::new(Vector3::repeat(spacing), [Vector3::repeat(-1.0), Vector3::repeat(1.0)]);
+            let springs = (ContactPoints::Faces, kappa);
+            let bound =
+                nodal_spring_step(&particles, &mut grid, &planes, springs, 1e-9).expect("faces");
+            let exact = exact_step(&particles, &mut grid, &planes, kappa);
+            // Gershgorin: never above the exact step; and not far below it (measured: equal on
+            // the aligned cells, 0.79 and 0.84 of it on the larger ones).
+            assert!(bound <= exact * (1.0 + 1e-12), "{spacing}: {bound:e} s > exact {exact:e} s");
+            assert!(bound >= exact * (1.0 - tight), "{spacing}: {bound:e} s vs exact {exact:e} s");
+            // The lightest contact point on its own spring: 2√(m/2κ), never above the nodal step.
+            let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
+            let point = ContactPoints::Faces.penalty_time_step(m_min, kappa);
+            assert!(point <= bound * (1.0 + 1e-12), "{spacing}: point {point:e} s vs {bound:e} s");
+            eprintln!(
+                "spacing {spacing:e} m: point {point:e} s, nodal {bound:e} s, exact {exact:e} s"
+            );
+            // No contact point within the band, or contact on the material points: no bound.
+            assert_eq!(nodal_spring_step(&particles, &mut grid, &planes, springs, -1.0), None);
+            let on_points = (ContactPoints::MaterialPoints, kappa);
+            assert_eq!(nodal_spring_step(&particles, &mut grid, &planes, on_points, 1e-9), None);
+        }
+    }
+}
