@@ -112,21 +112,28 @@ impl Particles {
     /// (resized to the number of points) for the caller.
     pub fn corner_bounds_keeping(&self, corners: &mut Vec<[Vector3<f64>; 8]>) -> [Vector3<f64>; 2] {
         use rayon::prelude::*;
+        // Points per task: a plain loop inside each (written in place, no per-point task).
+        const CHUNK: usize = 256;
         corners.resize(self.len(), [Vector3::zeros(); 8]);
         let (lo, hi, finite) = corners
-            .par_iter_mut()
+            .par_chunks_mut(CHUNK)
             .enumerate()
-            .map(|(p, kept)| {
+            .map(|(c, chunk)| {
                 let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                *kept = self.corners(p);
-                for c in kept.iter() {
-                    for d in 0..3 {
-                        lo[d] = lo[d].min(c[d]);
-                        hi[d] = hi[d].max(c[d]);
+                let mut finite = true;
+                for (p, kept) in (c * CHUNK..).zip(chunk.iter_mut()) {
+                    let (x, def_grad) = (&self.x[p], &self.def_grad[p]);
+                    for (corner, offset) in kept.iter_mut().zip(&self.domain[p].offsets) {
+                        *corner = x + def_grad * offset;
+                        for d in 0..3 {
+                            lo[d] = lo[d].min(corner[d]);
+                            hi[d] = hi[d].max(corner[d]);
+                        }
                     }
+                    // A non-finite entry makes the sum non-finite (min/max would skip a NaN).
+                    finite &= (x.sum() + def_grad.sum()).is_finite();
                 }
-                // A non-finite entry makes the sum non-finite (min/max would skip a NaN).
-                (lo, hi, (self.x[p].sum() + self.def_grad[p].sum()).is_finite())
+                (lo, hi, finite)
             })
             .reduce(
                 || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3], true),
