@@ -3,10 +3,11 @@
 use super::{bad, failed, CliResult};
 use clap::Args;
 use shpb_study::material::stress_update_cost_ns;
-use shpb_study::mesh::specimen_mesh;
+use shpb_study::mesh::{specimen_mesh, HexMesh};
 use shpb_study::mpm::PhaseTimes;
+use shpb_study::shpb::case::{AutoKeyword, AutoOr};
 use shpb_study::shpb::model::{INCIDENT, TRANSMISSION};
-use shpb_study::shpb::{Case, ShpbModel};
+use shpb_study::shpb::{Case, HistoryRow, ShpbModel};
 use std::time::{Duration, Instant};
 
 /// Calls per stress-update cost probe.
@@ -39,12 +40,19 @@ const PROBE_CALLS: usize = 200_000;
 /// --material FILE.toml takes the [material] table of a case file (for instance one with a
 /// rate_law and a thermal_law, to compare their stress-update cost with the paper's law).
 ///
+/// --solution times the time to solution instead: the whole 150 µs case (mesh, grid, friction,
+/// material as above) with dt = "auto", then the same case at --reference-dt (default the
+/// paper's 5e-9 s), and prints for each the steps, the wall time of the step loop (no history
+/// rows, no files) and the final f_i and f_a, and the accuracy gate: both final forces of the
+/// dt = "auto" run within 0.5 % of the reference's (`accuracy gate: pass` or `FAIL`, exit 1).
+///
 /// Examples:
 ///   shpb-study bench
 ///   shpb-study bench --material studies/multi-rate.toml
 ///   shpb-study bench --elastic --threads 1
 ///   shpb-study bench --mesh B3 --grid G3 --steps 500 --friction 0.3
 ///   shpb-study bench --bars
+///   shpb-study bench --solution            (the paper's case: about 20 s, then 2 min reference)
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct BenchArgs {
@@ -75,7 +83,17 @@ pub struct BenchArgs {
     /// Load by the virtual SHPB (elastic bars and striker) instead of the prescribed velocity.
     #[arg(long)]
     bars: bool,
+    /// Time to solution: the whole case with dt = "auto" against --reference-dt (see above).
+    #[arg(long)]
+    solution: bool,
+    /// Time step of the reference run of --solution, s.
+    #[arg(long, default_value_t = 5e-9, value_name = "S")]
+    reference_dt: f64,
 }
+
+/// The accuracy gate of `--solution`: the final f_i and f_a of the dt = "auto" run within this
+/// fraction of the reference run's (issue 15).
+const SOLUTION_GATE: f64 = 0.005;
 
 /// Run `shpb-study bench`.
 pub fn run(args: &BenchArgs) -> CliResult {
@@ -106,13 +124,64 @@ pub fn run(args: &BenchArgs) -> CliResult {
     }
     let mesh = specimen_mesh(&case.specimen.mesh, case.specimen.diameter, case.specimen.height)
         .map_err(bad)?;
-    let mut model = ShpbModel::new(&case, &mesh).map_err(bad)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
         pool = pool.num_threads(n as usize);
     }
     let pool = pool.build().map_err(|e| failed(format!("cannot start the thread pool: {e}")))?;
+    if args.solution {
+        return pool.install(|| time_to_solution(args, &case, &mesh));
+    }
+    let mut model = ShpbModel::new(&case, &mesh).map_err(bad)?;
     pool.install(|| bench(args, &case, &mut model))
+}
+
+/// `--solution`: the whole case with dt = "auto" and at the reference step, and the gate.
+fn time_to_solution(args: &BenchArgs, case: &Case, mesh: &HexMesh) -> CliResult {
+    let dt = args.reference_dt;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(bad(format!("--reference-dt = {dt:e} s must be a positive number of seconds")));
+    }
+    let mut auto = case.clone();
+    auto.time.dt = AutoOr::Auto(AutoKeyword::Auto);
+    let mut reference = case.clone();
+    reference.time.dt = AutoOr::Value(dt);
+    // Both models first, so that a bad reference step is refused before the first run.
+    let auto_model = ShpbModel::new(&auto, mesh).map_err(bad)?;
+    let reference_model = ShpbModel::new(&reference, mesh)
+        .map_err(|e| bad(format!("--reference-dt = {dt:e} s: {e}")))?;
+    println!("threads: {}; material points: {}", rayon::current_num_threads(), mesh.cells.len());
+    let auto_end = whole_run(auto_model, "dt = \"auto\"")?;
+    let reference_end = whole_run(reference_model, &format!("reference dt = {dt:e} s"))?;
+    let deviation = |f: fn(&HistoryRow) -> f64| f(&auto_end) / f(&reference_end) - 1.0;
+    let (d_i, d_a) = (deviation(|r| r.f_i_N), deviation(|r| r.f_a_N));
+    let pass = d_i.abs() <= SOLUTION_GATE && d_a.abs() <= SOLUTION_GATE;
+    println!(
+        "accuracy gate (final f_i and f_a within {} % of the reference): f_i {:+.3} %, f_a {:+.3} %: {}",
+        SOLUTION_GATE * 100.0,
+        d_i * 100.0,
+        d_a * 100.0,
+        if pass { "pass" } else { "FAIL" }
+    );
+    if pass {
+        Ok(())
+    } else {
+        Err(failed("the dt = \"auto\" run misses the accuracy gate"))
+    }
+}
+
+/// Run `model` to its end time, timing the step loop; print and return the last forces.
+fn whole_run(mut model: ShpbModel, label: &str) -> Result<HistoryRow, super::CliError> {
+    let clock = Instant::now();
+    let steps = model.n_steps as u32; // at most limits::MAX_STEPS
+    advance(&mut model, steps).map_err(|e| failed(format!("{label}: {e}")))?;
+    let wall = clock.elapsed().as_secs_f64();
+    let end = model.record();
+    println!(
+        "{label}: {} steps of {:.4e} s in {wall:.2} s wall; final f_i {:.1} N, f_a {:.1} N",
+        model.n_steps, model.solver.dt, end.f_i_N, end.f_a_N
+    );
+    Ok(end)
 }
 
 /// Warm up, time, report.
