@@ -167,7 +167,8 @@ pub fn write_study_tables(out_dir: &Path, cases: &[CaseRecord]) -> Result<(), Fr
     write_parquet(&histories_path, &mut histories)
 }
 
-/// The summary table: case_id, one column per swept path, status, error, counts and forces.
+/// The summary table: case_id, one column per swept path, status, error, warnings, counts and
+/// forces.
 pub fn summary_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
     let states: Vec<CaseState> = cases.iter().map(CaseRecord::state).collect();
     let summaries: Vec<Option<&RunSummary>> = states
@@ -186,6 +187,12 @@ pub fn summary_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
     columns.push(Column::new("status".into(), status));
     let error: Vec<Option<String>> = states.iter().map(error_of).collect();
     columns.push(Column::new("error".into(), error));
+    // The run's warnings (summary.json's `warnings`), joined by "; "; null if none.
+    let warnings: Vec<Option<String>> = summaries
+        .iter()
+        .map(|s| s.filter(|s| !s.warnings.is_empty()).map(|s| s.warnings.join("; ")))
+        .collect();
+    columns.push(Column::new("warnings".into(), warnings));
     for (name, field) in SUMMARY_COUNT_COLUMNS {
         let values: Vec<Option<u64>> =
             summaries.iter().map(|s| s.map(|s| field(s) as u64)).collect();

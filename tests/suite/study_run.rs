@@ -25,6 +25,8 @@ history_interval = 1e-7
 
 /// Stable limit the fake runner claims, s.
 const FAKE_DT_LIMIT: f64 = 1e-7;
+/// The warning the fake runner gives its B0 cases (to follow it into the tables).
+const FAKE_WARNING: &str = "a fake warning; with a semicolon";
 
 /// Writes a plausible history (f = (1 + μ)·E·A0·ε with ε = v·t/h, 21 rows) and summary; fails
 /// cases with dt above [`FAKE_DT_LIMIT`]; optionally aborts the process at call number `abort_at`.
@@ -90,7 +92,7 @@ impl CaseRunner for FakeRunner {
             max_radius_m: 2e-3,
             onset: None,
             virtual_shpb: None,
-            warnings: Vec::new(),
+            warnings: if case.specimen.mesh == "B0" { vec![FAKE_WARNING.into()] } else { vec![] },
         };
         atomic_write(&dir.join("summary.json"), &serde_json::to_vec(&summary).unwrap()).unwrap();
         summary
@@ -173,6 +175,7 @@ fn tables_read_back_with_the_documented_columns_and_types() {
         ("time.dt", DataType::Float64),
         ("status", DataType::String),
         ("error", DataType::String),
+        ("warnings", DataType::String),
         ("n_particles", DataType::UInt64),
         ("n_steps", DataType::UInt64),
         ("dt_s", DataType::Float64),
@@ -191,6 +194,12 @@ fn tables_read_back_with_the_documented_columns_and_types() {
         assert_eq!(col.dtype(), dtype, "summary column {name}");
     }
     assert_eq!(summary.height(), 7);
+    // The runs' warnings reach the table (the fake runner warns on B0), null elsewhere.
+    let meshes = summary.column("specimen.mesh").unwrap().str().unwrap().clone();
+    let warnings = summary.column("warnings").unwrap().str().unwrap().clone();
+    for (mesh, warning) in meshes.iter().zip(warnings.iter()) {
+        assert_eq!(warning, (mesh == Some("B0")).then_some(FAKE_WARNING), "{mesh:?}");
+    }
     let ids: Vec<&str> =
         summary.column("case_id").unwrap().str().unwrap().iter().flatten().collect();
     assert_eq!(ids, cases.iter().map(|c| c.id.as_str()).collect::<Vec<_>>());
