@@ -295,14 +295,15 @@ struct PointFlags {
 }
 
 impl PassContext<'_> {
-    /// True if the point at `x` with domain `corners` is clear of every plane: each contact
-    /// point (the corners, or a mean of them, or the point, all inside the corners' hull) at
-    /// least as far as the plane's reach (0 for a prescribed plane).
-    fn clear(&self, x: &Vector3<f64>, corners: &[Vector3<f64>; 8]) -> bool {
+    /// True if a point with domain `corners` is clear of every plane: each contact point (the
+    /// corners, a mean of them, or the point, all inside the corners' convex hull, so the
+    /// nearest of them is no nearer than the nearest corner) at least as far as the plane's
+    /// reach (0 for a prescribed plane).
+    fn clear(&self, corners: &[Vector3<f64>; 8]) -> bool {
         self.planes.iter().zip(self.origins).zip(self.reach).all(|((plane, origin), reach)| {
-            let n = plane.normal.into_inner();
-            let band = reach.unwrap_or(0.0);
-            std::iter::once(x).chain(corners).all(|xa| (xa - origin).dot(&n) >= band)
+            let (n, band) = (plane.normal.into_inner(), reach.unwrap_or(0.0));
+            // (A NaN gap is not clear: the point then takes the full pass.)
+            corners.iter().all(|corner| (corner - origin).dot(&n) >= band)
         })
     }
 
@@ -507,7 +508,7 @@ impl Contact {
                 }
                 // A point with no pair to clear whose whole domain is clear of every plane
                 // (beyond the drives' reach) keeps zero pair forces: only its body force.
-                if !second && !flags.touching && cx.clear(&x[i], &corners[i]) {
+                if !second && !flags.touching && cx.clear(&corners[i]) {
                     *f_ext = cx.g * mass[i];
                     flags.in_reach = false;
                     return (usize::MAX, f64::NEG_INFINITY);
