@@ -187,14 +187,14 @@ pub struct ContactSpec {
     /// centroids, with a mesh-dependent onset and f_i = σV/H).
     pub points: ContactPoints,
     /// What bounds the automatic time step besides the grid: `"nodal"` (the default) the
-    /// contact springs on the lumped nodal masses they load (a Gershgorin bound,
-    /// [`crate::mpm::stability`]; for `points = "material_points"` the point limit below);
-    /// `"points"` the lightest contact point's spring limit 2√(m_c/κ_c) (the default until the
-    /// sixth session: conservative, 1.4–2.5 × below the nodal bound on B0–B6, since the springs
-    /// act on nodes that carry several points' mass); `"grid"` with the automatic penalty only
-    /// the grid's (within 0.2 % of dt = 5e-9 s where the grid step is below the nodal bound,
-    /// B0–B3/G2 and the paper's B5/G4, but +16 % in f_i, silently, on B4/G2 where it is 1.05 ×
-    /// it; the run warns). An explicit `penalty` always bounds the step.
+    /// contact springs on the lumped nodal masses they load, with the grid's own frequency (a
+    /// Gershgorin bound, [`crate::mpm::stability`]; for `points = "material_points"` the point
+    /// limit below); `"points"` the lightest contact point's spring limit 2√(m_c/κ_c) (the
+    /// default until the sixth session: conservative, 1.4–2.3 × fewer steps allowed on B3–B6,
+    /// since the springs act on nodes that carry several points' mass); `"grid"` with the
+    /// automatic penalty only the grid's (+16 % in f_i, silently, on B4/G2 where that is 1.16 ×
+    /// the nodal bound; the run warns beyond the default's step). An explicit `penalty` always
+    /// bounds the step.
     pub penalty_bound: PenaltyBound,
 }
 

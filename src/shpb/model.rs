@@ -94,9 +94,11 @@ pub enum ModelError {
 pub struct StableTimeStep {
     /// Grid CFL limit `min(dx, dy, dz) / c_p`, with `c_p = sqrt((λ + 2μ)/ρ)`.
     pub grid: f64,
-    /// Penalty limit of the lightest contact point on its spring
-    /// ([`crate::mpm::ContactPoints::penalty_time_step`]); infinite where the springs do not
-    /// bound the step (`contact.penalty_bound = "grid"` with the automatic penalty).
+    /// Penalty limit: by default the contact springs' bound on the nodal masses with the grid's
+    /// frequency ([`crate::mpm::stability`]), or the lightest contact point on its spring
+    /// ([`crate::mpm::ContactPoints::penalty_time_step`]; `contact.penalty_bound = "points"`,
+    /// and point contact); infinite where the springs do not bound the step
+    /// (`contact.penalty_bound = "grid"` with the automatic penalty).
     pub penalty: f64,
 }
 
@@ -104,10 +106,11 @@ pub struct StableTimeStep {
 /// bound for MPM; at 0.9 of it grid-bound cases fail or drift (studies/stability.toml, B0–B2 on
 /// G5: a return map that does not converge, −2.4 % in f_i) while 0.5 is stable everywhere.
 pub const GRID_SAFETY: f64 = 0.5;
-/// Safety factor on the penalty limit 2√(m/κ) (the exact bound of a point on its spring) for
-/// face or corner contact and `safety = "auto"`: 0.9 is within 0.04 % of dt = 5e-9 s on B0–B5
-/// (studies/stability.toml, corners), stable up to 1.0 on B3/G3 and B5/G4; with faces (the same
-/// spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
+/// Safety factor on the penalty limit for face or corner contact and `safety = "auto"`: 0.9 of
+/// the nodal bound (the default) is within 0.07 % of dt = 5e-9 s on B3–B6 and 1.0 × too, where
+/// 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/nodal-bound.toml); 0.9 of the point limit
+/// 2√(m/κ) is within 0.04 % on B0–B5 (studies/stability.toml, corners), stable up to 1.0 on
+/// B3/G3 and B5/G4; with faces (the same spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
 pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
 /// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
 /// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
