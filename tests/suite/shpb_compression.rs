@@ -353,7 +353,7 @@ fn auto_time_step_gives_the_fixed_step_forces() {
 }
 
 #[test]
-fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_4_times_the_point_spring_step() {
+fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_3_times_the_point_spring_step() {
     // B2/G2 with face contact, the paper's travel (1.6 mm) at 40 m/s: the lightest contact
     // point's spring limit 2√(m/2κ) is below the grid's, yet the springs act on grid nodes that
     // carry several points' mass; the nodal bound (the default contact.penalty_bound = "nodal")
@@ -377,7 +377,7 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_4_times_the_point_spring_st
     let dt = m.solver.dt;
     eprintln!("final f_i: {f_fixed:.1} N at 5e-9 s, {f:.1} N at {dt:e} s (nodal bound); the point bound's step {point_step:e} s");
     // Here the grid bounds the default step (0.5 of its CFL estimate, rounded to whole
-    // steps), 1.4 × the step the point bound allows.
+    // steps), 1.29 × the step the point bound allows.
     assert!((dt - 0.5 * m.stable_dt.grid).abs() < 1e-2 * dt, "{dt:e} s");
     assert!(dt > 1.25 * point_step, "{dt:e} s vs {point_step:e} s");
     // Measured −0.21 %; the bound is issue 15's accuracy gate.
