@@ -45,6 +45,7 @@ const PROBE_CALLS: usize = 200_000;
 /// paper's 5e-9 s), and prints for each the steps, the wall time of the step loop (no history
 /// rows, no files) and the final f_i and f_a, and the accuracy gate: both final forces of the
 /// dt = "auto" run within 0.5 % of the reference's (`accuracy gate: pass` or `FAIL`, exit 1).
+/// --steps and --warmup-time do not apply to it.
 ///
 /// Examples:
 ///   shpb-study bench
@@ -52,7 +53,7 @@ const PROBE_CALLS: usize = 200_000;
 ///   shpb-study bench --elastic --threads 1
 ///   shpb-study bench --mesh B3 --grid G3 --steps 500 --friction 0.3
 ///   shpb-study bench --bars
-///   shpb-study bench --solution            (the paper's case: about 20 s, then 2 min reference)
+///   shpb-study bench --solution            (the paper's case: 17 s, then 2.5 min of reference)
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct BenchArgs {

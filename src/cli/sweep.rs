@@ -41,7 +41,8 @@ use std::path::{Path, PathBuf};
 ///   cases/<case_id>/      each case's run outputs (history.csv, summary.json, forces.png,
 ///                         specimen.png, ...) and case.toml
 ///   summary.csv/.parquet  one row per case: case_id, each swept path, status, error,
-///                         warnings (the run's, joined by "; "; empty if none), n_particles, n_steps, dt_s, wall_s, peak_/final_ f_i_N f_t_N f_a_N,
+///                         warnings (the run's, joined by "; "; empty if none), n_particles,
+///                         n_steps, dt_s, wall_s, peak_/final_ f_i_N f_t_N f_a_N,
 ///                         final_height_m, max_radius_m, penalty_N_per_m, onset_s (the moment
 ///                         of contact on both planes, empty if never held); with bar-loaded
 ///                         cases also analysis_error_max_rel, analysis_error_mean_rel,

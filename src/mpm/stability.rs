@@ -8,11 +8,13 @@
 //! every frequency of `M⁻¹K` is below `ω_max` with `ω_max² = max_I Σ_c κ_c ψ_I(c) / m_I`, and the
 //! central-difference step of the springs alone is stable up to `2 / ω_max`.
 //!
-//! The same nodes also carry the material's stiffness. Gershgorin's row sums add, so
-//! [`with_grid`] adds the grid's CFL frequency `2 c_p / h` (the step `h / c_p`) in squares:
-//! `Δt = 2 / √(ω_max² + (2 c_p / h)²)`. On the SHPB model (studies/nodal-bound.toml) this
-//! combined step separates what was measured: within 0.1 % of dt = 5e-9 s up to 1.005 × it,
-//! +0.2 % at 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
+//! The same nodes also carry the material's stiffness, whose Gershgorin row sums would add to
+//! the springs'. [`with_grid`] adds in their place the grid's CFL frequency `2 c_p / h` (the
+//! step `h / c_p`), in squares: `Δt = 2 / √(ω_max² + (2 c_p / h)²)`. That term is the usual
+//! estimate, not a bound, for MPM (the grid alone keeps a factor 0.5 on it), so the combined
+//! step is a measured rule rather than a theorem: on the SHPB model (studies/nodal-bound.toml)
+//! it separates what was measured, within 0.1 % of dt = 5e-9 s up to 1.006 × it, +0.2 % at
+//! 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
 
 use super::contact::{ContactPoints, RigidPlane};
 use super::grid::Grid;
@@ -20,27 +22,32 @@ use super::particles::Particles;
 use crate::mesh::hex;
 use nalgebra::Vector3;
 
+/// The share of a plane's end area that the domain faces in contact at the start must cover
+/// for [`nodal_spring_step`] to count them (below it the ends are not flat, and springs that
+/// come into contact later could load other nodes).
+pub const END_COVERAGE: f64 = 0.9;
+
 /// `2 / ω_max` of the contact springs on the nodal masses (module docs), s: the springs of
 /// stiffness `penalty` (N/m per material point, shared as [`ContactPoints::penalty_share`]
 /// says) of the contact points on `points` of `particles` that lie within `band` (m) of one of
 /// `planes` at t = 0 (those in contact at the start), on a `grid` of the solver's spacing
-/// (refitted to the points; its masses are not touched). `None` for contact on the material
-/// points, which start half a layer away from the planes, and if no contact point is within
-/// `band` (a mesh whose ends are not flat); infinite if the points leave the grid's region.
+/// (refitted to the points; its masses are not touched). `None` (no bound: take the point
+/// limit) for contact on the material points, which start half a layer away from the planes,
+/// if the domain faces within `band` of a plane cover less than [`END_COVERAGE`] of
+/// `end_area` (m², the specimen's cross-section: ends that are not flat), or if the points
+/// leave the grid's region.
 pub fn nodal_spring_step(
     particles: &Particles,
     grid: &mut Grid,
     planes: &[RigidPlane],
     (points, penalty): (ContactPoints, f64),
-    band: f64,
+    (band, end_area): (f64, f64),
 ) -> Option<f64> {
-    if points == ContactPoints::MaterialPoints {
+    if points == ContactPoints::MaterialPoints || !ends_covered(particles, planes, band, end_area) {
         return None;
     }
     let [lo, hi] = particles.corner_bounds();
-    if grid.fit(lo, hi).is_err() {
-        return Some(f64::INFINITY);
-    }
+    grid.fit(lo, hi).ok()?;
     let n_nodes = grid.nodes.len();
     let (mut mass, mut stiffness) = (vec![0.0; n_nodes], vec![0.0; n_nodes]);
     let add = |x: &Vector3<f64>, to: &mut [f64], amount: f64| {
@@ -73,9 +80,6 @@ pub fn nodal_spring_step(
             }
         }
     }
-    if stiffness.iter().all(|k| *k == 0.0) {
-        return None;
-    }
     let omega2 = mass
         .iter()
         .zip(&stiffness)
@@ -83,6 +87,32 @@ pub fn nodal_spring_step(
         .map(|(m, k)| k / m)
         .fold(0.0, f64::max);
     Some(2.0 / omega2.sqrt())
+}
+
+/// True if, for every plane, the domain faces whose centre lies within `band` (m) of it at
+/// t = 0 cover at least [`END_COVERAGE`] of `end_area` (m²).
+fn ends_covered(particles: &Particles, planes: &[RigidPlane], band: f64, end_area: f64) -> bool {
+    let mut covered = vec![0.0; planes.len()];
+    for p in 0..particles.len() {
+        let corners = particles.corners(p);
+        for face in &hex::FACES {
+            let x = face.map(|a| corners[a]);
+            let centre = x.iter().sum::<Vector3<f64>>() * 0.25;
+            for (plane, area) in planes.iter().zip(covered.iter_mut()) {
+                if plane.gap(&centre, 0.0) < band {
+                    *area += quad_area(&x);
+                }
+            }
+        }
+    }
+    covered.iter().all(|area| *area >= END_COVERAGE * end_area)
+}
+
+/// Area of a flat quadrilateral with corners `x` in any order (m²): half the cross product of
+/// its diagonals, the largest of the three pairings of its corners.
+fn quad_area(x: &[Vector3<f64>; 4]) -> f64 {
+    let cross = |a: usize, b: usize, c: usize, d: usize| (x[b] - x[a]).cross(&(x[d] - x[c])).norm();
+    0.5 * cross(0, 2, 1, 3).max(cross(0, 3, 1, 2)).max(cross(0, 1, 2, 3))
 }
 
 /// The stable step of springs whose own step is `springs` (s) on nodes that also carry a
@@ -174,8 +204,9 @@ mod tests {
             let mut grid =
                 Grid::new(Vector3::repeat(spacing), [Vector3::repeat(-1.0), Vector3::repeat(1.0)]);
             let springs = (ContactPoints::Faces, kappa);
+            let ends = (1e-9, 2e-3 * 2e-3);
             let bound =
-                nodal_spring_step(&particles, &mut grid, &planes, springs, 1e-9).expect("faces");
+                nodal_spring_step(&particles, &mut grid, &planes, springs, ends).expect("faces");
             let exact = exact_step(&particles, &mut grid, &planes, kappa);
             // Gershgorin: never above the exact step; and not far below it (measured: equal on
             // the aligned cells, 0.79 and 0.84 of it on the larger ones).
@@ -188,10 +219,16 @@ mod tests {
             eprintln!(
                 "spacing {spacing:e} m: point {point:e} s, nodal {bound:e} s, exact {exact:e} s"
             );
-            // No contact point within the band, or contact on the material points: no bound.
-            assert_eq!(nodal_spring_step(&particles, &mut grid, &planes, springs, -1.0), None);
+            // Ends not covered by faces in contact (none within the band, or a cross-section
+            // larger than the faces'), or contact on the material points: no bound.
+            for no_contact in [(-1.0, ends.1), (1e-9, 1.2 * ends.1)] {
+                assert_eq!(
+                    nodal_spring_step(&particles, &mut grid, &planes, springs, no_contact),
+                    None
+                );
+            }
             let on_points = (ContactPoints::MaterialPoints, kappa);
-            assert_eq!(nodal_spring_step(&particles, &mut grid, &planes, on_points, 1e-9), None);
+            assert_eq!(nodal_spring_step(&particles, &mut grid, &planes, on_points, ends), None);
         }
     }
 }

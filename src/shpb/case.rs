@@ -189,12 +189,13 @@ pub struct ContactSpec {
     /// What bounds the automatic time step besides the grid: `"nodal"` (the default) the
     /// contact springs on the lumped nodal masses they load, with the grid's own frequency (a
     /// Gershgorin bound, [`crate::mpm::stability`]; for `points = "material_points"` the point
-    /// limit below); `"points"` the lightest contact point's spring limit 2√(m_c/κ_c) (the
-    /// default until the sixth session: conservative, 1.4–2.3 × fewer steps allowed on B3–B6,
-    /// since the springs act on nodes that carry several points' mass); `"grid"` with the
-    /// automatic penalty only the grid's (+16 % in f_i, silently, on B4/G2 where that is 1.16 ×
-    /// the nodal bound; the run warns beyond the default's step). An explicit `penalty` always
-    /// bounds the step.
+    /// limit below, or where the ends in contact at the start are not flat); `"points"` the
+    /// lightest contact point's spring limit 2√(m_c/κ_c) (the default until the sixth session:
+    /// conservative, 1.4–2.3 × as many steps on B3–B6, since the springs act on nodes that
+    /// carry several points' mass); `"grid"` with the automatic penalty only the grid's (+16 %
+    /// in f_i, silently, on B4/G2 where that is 1.16 × the nodal bound; the run warns beyond the
+    /// default's step). An explicit `penalty` always bounds the step (with `"grid"` by the nodal
+    /// bound).
     pub penalty_bound: PenaltyBound,
 }
 

@@ -107,8 +107,8 @@ pub struct StableTimeStep {
 /// G5: a return map that does not converge, −2.4 % in f_i) while 0.5 is stable everywhere.
 pub const GRID_SAFETY: f64 = 0.5;
 /// Safety factor on the penalty limit for face or corner contact and `safety = "auto"`: 0.9 of
-/// the nodal bound (the default) is within 0.07 % of dt = 5e-9 s on B3–B6 and 1.0 × too, where
-/// 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/nodal-bound.toml); 0.9 of the point limit
+/// the nodal bound (the default) is within 0.07 % of dt = 5e-9 s on B3–B6, and 1.0 × on B3–B5/G2
+/// too, where 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/nodal-bound.toml); 0.9 of the point limit
 /// 2√(m/κ) is within 0.04 % on B0–B5 (studies/stability.toml, corners), stable up to 1.0 on
 /// B3/G3 and B5/G4; with faces (the same spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
 pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
@@ -199,8 +199,8 @@ fn spring_warning(dt: f64, spring_limit: f64, safety: f64) -> Option<String> {
     (dt > safety * spring_limit * (1.0 + 1e-9)).then(|| {
         format!(
             "contact.penalty_bound = \"grid\": the step {} s is {} × the contact springs' \
-             stable step on the grid nodes ({} s; the default penalty_bound = \"nodal\" takes \
-             {safety} × it); measured within 0.1 % of dt = 5e-9 s up to 1.0 × it, but f_i \
+             stable step ({} s; the default penalty_bound = \"nodal\" takes {safety} × it); \
+             measured on the nodal bound within 0.1 % of dt = 5e-9 s up to 1.0 × it, but f_i \
              +4.9 % at 1.11 × and +16 % at 1.16 × (B4/G2): compare one run with dt = 5e-9 s",
             limits::approx(dt),
             limits::approx(dt / spring_limit),
@@ -245,15 +245,16 @@ impl ShpbModel {
             let mut grid = Grid::new(spacing, limits);
             let planes = shpb_planes(lo.y, hi.y, 0.0);
             let springs = (points, penalty);
-            nodal_spring_step(&particles, &mut grid, &planes, springs, CONTACT_BAND * size)
+            let ends = (CONTACT_BAND * size, volume0 / height0);
+            nodal_spring_step(&particles, &mut grid, &planes, springs, ends)
                 .map_or(point_limit, |springs| with_grid(springs, grid_limit))
         };
         // The springs bound the step unless the automatic penalty is left out of the bound.
         let explicit_penalty = case.contact.penalty.value().is_some();
         let penalty_limit = match case.contact.penalty_bound {
-            PenaltyBound::Nodal => nodal_limit,
             PenaltyBound::Grid if !explicit_penalty => f64::INFINITY,
-            PenaltyBound::Points | PenaltyBound::Grid => point_limit,
+            PenaltyBound::Nodal | PenaltyBound::Grid => nodal_limit,
+            PenaltyBound::Points => point_limit,
         };
         let stable_dt = StableTimeStep { grid: grid_limit, penalty: penalty_limit };
         let dt_target = match case.time.dt.value() {

@@ -353,14 +353,15 @@ fn auto_time_step_gives_the_fixed_step_forces() {
 }
 
 #[test]
-fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_3_times_the_point_spring_step() {
-    // B2/G2 with face contact, the paper's travel (1.6 mm) at 40 m/s: the lightest contact
-    // point's spring limit 2√(m/2κ) is below the grid's, yet the springs act on grid nodes that
-    // carry several points' mass; the nodal bound (the default contact.penalty_bound = "nodal")
-    // counts that mass, and its step gives the forces of dt = 5e-9 s. (Beyond it, not in
-    // general: on B4/G2 at 1.11 × it f_i is 4.9 % high; README, studies/nodal-bound.toml.)
+fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_step() {
+    // B4/G2 with face contact, the paper's travel (1.6 mm) at 40 m/s: the lightest contact
+    // point's spring limit 2√(m/2κ) is far below the grid's, yet the springs act on grid nodes
+    // that carry several points' mass; the nodal bound (the default contact.penalty_bound =
+    // "nodal") counts that mass, binds the step here, and its step gives the forces of
+    // dt = 5e-9 s. (Beyond it, not in general: on B4/G2 at 1.11 × it f_i is 4.9 % high over the
+    // whole 150 µs; README, studies/nodal-bound.toml.)
     let mut fixed = small_case(0.1, 40e-6);
-    fixed.specimen.mesh = "B2".into();
+    fixed.specimen.mesh = "B4".into();
     fixed.grid.preset = "G2".into();
     fixed.loading.velocity = 40.0;
     fixed.contact.points = ContactPoints::Faces;
@@ -374,13 +375,18 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_3_times_the_point_spring_st
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
     let point_step = build(&points).solver.dt;
     let (f_fixed, f) = (rows_fixed.last().expect("a row").f_i_N, rows.last().expect("a row").f_i_N);
-    let dt = m.solver.dt;
-    eprintln!("final f_i: {f_fixed:.1} N at 5e-9 s, {f:.1} N at {dt:e} s (nodal bound); the point bound's step {point_step:e} s");
-    // Here the grid bounds the default step (0.5 of its CFL estimate, rounded to whole
-    // steps), 1.29 × the step the point bound allows.
-    assert!((dt - 0.5 * m.stable_dt.grid).abs() < 1e-2 * dt, "{dt:e} s");
-    assert!(dt > 1.25 * point_step, "{dt:e} s vs {point_step:e} s");
-    // Measured −0.21 %; the bound is issue 15's accuracy gate.
+    let (dt, limits) = (m.solver.dt, m.stable_dt);
+    eprintln!(
+        "final f_i: {f_fixed:.1} N at 5e-9 s, {f:.1} N at {dt:e} s (nodal bound {:e} s, grid {:e} s); \
+         the point bound's step {point_step:e} s",
+        limits.penalty, limits.grid
+    );
+    // The springs' nodal bound binds the default step (0.9 of it, rounded to whole steps),
+    // below the grid's 0.5 h/c_p and 1.8 × the step the point bound allows.
+    assert!((dt - 0.9 * limits.penalty).abs() < 1e-2 * dt, "{dt:e} s");
+    assert!(dt < 0.5 * limits.grid, "{dt:e} s");
+    assert!(dt > 1.7 * point_step, "{dt:e} s vs {point_step:e} s");
+    // Measured −0.24 %; the bound is issue 15's accuracy gate.
     let diff = (f / f_fixed - 1.0).abs();
     assert!(diff < 0.005, "f_i {f} N vs {f_fixed} N ({diff:e})");
 }
