@@ -370,7 +370,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         };
         // The start Δα and the fourth unknown there, ln Δα, with a rate factor.
         let frozen = Frozen { hardening, start: &start, softening, inv_dt };
-        let (g, ln_g) = self.radial_guess(&frozen, &trial, &m_trial, phi_trial, offset.re());
+        let (g, ln_g) = self.radial_guess(&frozen, mdm.re(), phi_trial, offset.re());
         self.newton(start_point(eps_trial, &m_trial, T::from(g), T::from(ln_g)), &step, trace)
     }
 
@@ -477,7 +477,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
 
     /// Start of a rate-dependent return: `(Δα, ln Δα)` of the radial return with the hardening
     /// linearised at the start of the step, `f(g) = φ_trial − m·D·m g − Θ[(y + y' g)·R(g/Δt) −
-    /// y] = 0` (`m·D·m` = `∂q/∂ε` along the flow direction at the trial state, 3μ for Hencky;
+    /// y] = 0` (`mdm` = m·D·m = `∂q/∂ε` along the flow direction at the trial state, 3μ for Hencky;
     /// `y`, `y'`, `Θ` at `α_n`, `T_n`; `offset` = [`RateFactor::log_offset`]). Newton in `ln g`
     /// (the rate factors are smooth in the log of the rate), safeguarded by a bracket `(0, hi]`.
     /// It starts from the previous step's rate, `g = α̇_n Δt`, when that lies below `φ_trial /
@@ -485,20 +485,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// smaller of that and `Δt R⁻¹(1 + φ_trial/(yΘ))` (also above the root). On the real parts
     /// only: the local Newton that follows solves the full return and makes the derivatives
     /// exact.
-    fn radial_guess(
-        &self,
-        frozen: &Frozen<T>,
-        trial: &PrincipalStress<T>,
-        m_trial: &[T; 3],
-        phi_trial: T,
-        offset: f64,
-    ) -> (f64, f64) {
+    fn radial_guess(&self, frozen: &Frozen<T>, mdm: f64, phi_trial: T, offset: f64) -> (f64, f64) {
         let Some(rate) = self.rate.as_ref().map(RateFactor::re) else {
             return (0.0, f64::NEG_INFINITY);
         };
         let (y, slope) = frozen.hardening.re().value_and_slope(frozen.start.alpha.re());
         let (phi, theta, inv_dt) = (phi_trial.re(), frozen.softening.re(), frozen.inv_dt);
-        let mdm = flow_stiffness(m_trial, &trial.moduli).re();
         let (slope, y) = ((slope * theta).max(0.0), y * theta);
         let mut hi = phi / (mdm + slope);
         let warm = frozen.start.rate / inv_dt;
@@ -561,11 +553,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         let step = Step { eps_trial, start, hardening, softening, inv_dt, log_offset: None };
         let sys = self.local_system(x, &step);
         let zero = T::from(0.0);
+        let jacobian = self.jacobian(&sys, &step);
         let mut deps = [[zero; 3]; 3]; // deps[i][j] = ∂ε_i/∂ε_trial,j
         for j in 0..3 {
             let mut rhs = [zero; 4];
             rhs[j] = T::from(1.0);
-            let col = solve4(self.jacobian(&sys, &step), rhs)
+            let col = solve4(jacobian, rhs)
                 .ok_or(MaterialError::NoConvergence { iterations: 0, residual: f64::NAN })?;
             for i in 0..3 {
                 deps[i][j] = col[i];

@@ -20,6 +20,13 @@ pub const REFERENCE_CORNERS: [[f64; 3]; 8] = [
 pub const FACES: [[usize; 4]; 6] =
     [[0, 3, 4, 7], [1, 2, 5, 6], [0, 1, 4, 5], [2, 3, 6, 7], [0, 1, 2, 3], [4, 5, 6, 7]];
 
+/// The centre of `face` (one of [`FACES`]) of a brick with corners `x`: the mean of its 4
+/// corners.
+#[inline]
+pub fn face_centre(x: &[Vector3<f64>; 8], face: &[usize; 4]) -> Vector3<f64> {
+    face.iter().map(|&a| x[a]).sum::<Vector3<f64>>() * 0.25
+}
+
 /// The 8 points of the 2×2×2 Gauss–Legendre rule on [−1, 1]³ (all weights 1). It integrates
 /// polynomials of degree ≤ 3 per direction exactly, hence the trilinear brick's Jacobian
 /// determinant (degree ≤ 2 per direction) and so its volume.

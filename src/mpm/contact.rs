@@ -316,7 +316,7 @@ impl PassContext<'_> {
             ContactPoints::Faces => {
                 let mut centres = [*x; 8];
                 for (centre, face) in centres.iter_mut().zip(&hex::FACES) {
-                    *centre = face.iter().map(|&a| corners[a]).sum::<Vector3<f64>>() * 0.25;
+                    *centre = hex::face_centre(corners, face);
                 }
                 centres
             }

@@ -72,8 +72,7 @@ pub fn nodal_spring_step(
             }
             ContactPoints::Faces => {
                 for face in &hex::FACES {
-                    let centre = face.iter().map(|&a| corners[a]).sum::<Vector3<f64>>() * 0.25;
-                    if near(&centre) {
+                    if near(&hex::face_centre(&corners, face)) {
                         face.iter().for_each(|&a| add(&corners[a], &mut stiffness, 0.25 * kappa));
                     }
                 }
@@ -96,11 +95,10 @@ fn ends_covered(particles: &Particles, planes: &[RigidPlane], band: f64, end_are
     for p in 0..particles.len() {
         let corners = particles.corners(p);
         for face in &hex::FACES {
-            let x = face.map(|a| corners[a]);
-            let centre = x.iter().sum::<Vector3<f64>>() * 0.25;
+            let centre = hex::face_centre(&corners, face);
             for (plane, area) in planes.iter().zip(covered.iter_mut()) {
                 if plane.gap(&centre, 0.0) < band {
-                    *area += quad_area(&x);
+                    *area += quad_area(&face.map(|a| corners[a]));
                 }
             }
         }

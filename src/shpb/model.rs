@@ -280,17 +280,11 @@ impl ShpbModel {
             contact.set_drive(TRANSMISSION, bars.drive(false, 0.0));
         }
         solver.contact = Some(contact);
-        let warnings = resolution_warning(size, spacing.min())
-            .into_iter()
-            .chain(
-                penalty_limit
-                    .is_infinite()
-                    .then(|| {
-                        spring_warning(dt, nodal_limit, penalty_safety(case.time.safety, points))
-                    })
-                    .flatten(),
-            )
-            .collect();
+        // Only a step the springs were left out of can exceed the springs' bound.
+        let springs = penalty_safety(case.time.safety, points);
+        let beyond = penalty_limit.is_infinite().then(|| spring_warning(dt, nodal_limit, springs));
+        let warnings = resolution_warning(size, spacing.min()).into_iter().chain(beyond.flatten());
+        let warnings = warnings.collect();
         Ok(ShpbModel {
             solver,
             area0: volume0 / height0,
