@@ -87,7 +87,8 @@ pub struct BenchArgs {
     /// Time to solution: the whole case with dt = "auto" against --reference-dt (see above).
     #[arg(long)]
     solution: bool,
-    /// Time step of the reference run of --solution, s.
+    /// Time step of the reference run of --solution, s: > 0, at most the case's stable step,
+    /// and at most 1e7 steps to the end time.
     #[arg(long, default_value_t = 5e-9, value_name = "S")]
     reference_dt: f64,
 }
@@ -141,7 +142,10 @@ pub fn run(args: &BenchArgs) -> CliResult {
 fn time_to_solution(args: &BenchArgs, case: &Case, mesh: &HexMesh) -> CliResult {
     let dt = args.reference_dt;
     if !(dt.is_finite() && dt > 0.0) {
-        return Err(bad(format!("--reference-dt = {dt:e} s must be a positive number of seconds")));
+        return Err(bad(format!(
+            "--reference-dt = {dt:e} s must be a finite step > 0 s (at most the case's stable \
+             step, and at most 1e7 steps to the end time)"
+        )));
     }
     let mut auto = case.clone();
     auto.time.dt = AutoOr::Auto(AutoKeyword::Auto);
