@@ -115,36 +115,70 @@ impl Particles {
         // Points per task: a plain loop inside each (written in place, no per-point task).
         const CHUNK: usize = 256;
         corners.resize(self.len(), [Vector3::zeros(); 8]);
-        let (lo, hi, finite) = corners
+        corners
             .par_chunks_mut(CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
-                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                let mut finite = true;
+                let mut bounds = CornerBox::EMPTY;
                 for (p, kept) in (c * CHUNK..).zip(chunk.iter_mut()) {
-                    let (x, def_grad) = (&self.x[p], &self.def_grad[p]);
-                    for (corner, offset) in kept.iter_mut().zip(&self.domain[p].offsets) {
-                        *corner = x + def_grad * offset;
-                        for d in 0..3 {
-                            lo[d] = lo[d].min(corner[d]);
-                            hi[d] = hi[d].max(corner[d]);
-                        }
-                    }
-                    // A non-finite entry makes the sum non-finite (min/max would skip a NaN).
-                    finite &= (x.sum() + def_grad.sum()).is_finite();
+                    bounds.place(kept, &self.x[p], &self.def_grad[p], &self.domain[p].offsets);
                 }
-                (lo, hi, finite)
+                bounds
             })
-            .reduce(
-                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3], true),
-                |a, b| {
-                    let lo = [0, 1, 2].map(|d| a.0[d].min(b.0[d]));
-                    (lo, [0, 1, 2].map(|d| a.1[d].max(b.1[d])), a.2 && b.2)
-                },
-            );
-        if !finite {
+            .reduce(|| CornerBox::EMPTY, CornerBox::merge)
+            .bounds()
+    }
+}
+
+/// A running axis-aligned box around domain corners and whether every point placed was finite:
+/// the order-independent reduction behind [`Particles::corner_bounds`].
+#[derive(Clone, Copy, Debug)]
+pub struct CornerBox {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    finite: bool,
+}
+
+impl CornerBox {
+    /// The box around nothing.
+    pub const EMPTY: CornerBox =
+        CornerBox { lo: [f64::INFINITY; 3], hi: [f64::NEG_INFINITY; 3], finite: true };
+
+    /// Write the corners `x + F (X_a − X_p)` of a point at `x` with deformation `def_grad` and
+    /// corner `offsets` into `corners`, and take them into the box.
+    #[inline]
+    pub fn place(
+        &mut self,
+        corners: &mut [Vector3<f64>; 8],
+        x: &Vector3<f64>,
+        def_grad: &Matrix3<f64>,
+        offsets: &[Vector3<f64>; 8],
+    ) {
+        for (corner, offset) in corners.iter_mut().zip(offsets) {
+            *corner = x + def_grad * offset;
+            for d in 0..3 {
+                self.lo[d] = self.lo[d].min(corner[d]);
+                self.hi[d] = self.hi[d].max(corner[d]);
+            }
+        }
+        // A non-finite entry makes the sum non-finite (min/max would skip a NaN).
+        self.finite &= (x.sum() + def_grad.sum()).is_finite();
+    }
+
+    /// The box around both.
+    pub fn merge(a: CornerBox, b: CornerBox) -> CornerBox {
+        CornerBox {
+            lo: [0, 1, 2].map(|d| a.lo[d].min(b.lo[d])),
+            hi: [0, 1, 2].map(|d| a.hi[d].max(b.hi[d])),
+            finite: a.finite && b.finite,
+        }
+    }
+
+    /// `[min, max]`, m; NaN if a point placed was not finite.
+    pub fn bounds(&self) -> [Vector3<f64>; 2] {
+        if !self.finite {
             return [Vector3::repeat(f64::NAN); 2];
         }
-        [Vector3::from(lo), Vector3::from(hi)]
+        [Vector3::from(self.lo), Vector3::from(self.hi)]
     }
 }

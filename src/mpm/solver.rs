@@ -2,7 +2,7 @@
 
 use super::contact::{Contact, TooDeep};
 use super::grid::{Cell, Grid, Node, OutsideGrid};
-use super::particles::Particles;
+use super::particles::{CornerBox, Particles};
 use crate::material::{Material, MaterialError};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
@@ -107,6 +107,9 @@ pub struct Solver {
     corner_box: [Vector3<f64>; 2],
     /// True from a particle-to-grid to the next grid-to-particle, while `corner_cells` holds.
     cells_current: bool,
+    /// True while `corners` and `corner_box` hold the corners of the points' current `x` and
+    /// `F`: from the grid-to-particle, which moves the points and places their corners, on.
+    corners_current: bool,
 }
 
 impl Solver {
@@ -127,6 +130,7 @@ impl Solver {
             corners: Vec::new(),
             corner_box: [Vector3::zeros(); 2],
             cells_current: false,
+            corners_current: false,
         };
         solver.refresh_stress_measures();
         solver
@@ -158,9 +162,16 @@ impl Solver {
 
     /// External force per point: body force plus the penalty contact of section 2.1. Places
     /// every point's corners first (and their box), which the contact and the
-    /// particle-to-grid of this step share.
+    /// particle-to-grid of this step share, unless the last grid-to-particle placed them.
     fn contact_forces(&mut self) -> Result<(), Unstable> {
-        self.corner_box = self.particles.corner_bounds_keeping(&mut self.corners);
+        if !self.corners_current {
+            self.corner_box = self.particles.corner_bounds_keeping(&mut self.corners);
+            self.corners_current = true;
+        }
+        debug_assert!(
+            self.particles.is_empty() || self.corners[0] == self.particles.corners(0),
+            "points moved by hand between steps without Solver::moved_by_hand"
+        );
         let (p, g, time) = (&mut self.particles, self.body_force, self.time);
         let Some(contact) = &mut self.contact else {
             p.external_force.par_iter_mut().zip(&p.mass).for_each(|(f, m)| *f = g * *m);
@@ -203,7 +214,8 @@ impl Solver {
     }
 
     /// Update the points from the grid solution: `x += v^{t+1/2} Δt`, `v += a Δt`,
-    /// `F^{t+1} = (I + grad v Δt) F^t` (Eq. 5, 6). Public so that tests can drive it with a
+    /// `F^{t+1} = (I + grad v Δt) F^t` (Eq. 5, 6), and place their corners there for the next
+    /// step's contact and particle-to-grid. Public so that tests can drive it with a
     /// prescribed nodal field; [`Solver::step`] calls it.
     pub fn grid_to_particle(&mut self) {
         let (grid, dt) = (&self.grid, self.dt);
@@ -211,45 +223,70 @@ impl Solver {
         // The cells the particle-to-grid of this step found (the points have not moved since);
         // without one (a test driving this alone) the cells are found here.
         let cached = std::mem::take(&mut self.cells_current).then_some(&self.corner_cells[..]);
-        p.x.par_iter_mut()
-            .zip(p.v.par_iter_mut())
-            .zip(p.def_grad.par_iter_mut())
-            .zip(p.delta_def_grad.par_iter_mut())
-            .zip(p.domain.par_iter())
-            .enumerate()
-            .for_each(|(i, ((((x, v), f), df), dom))| {
-                let found;
-                let cells = match cached {
-                    Some(cells) => &cells[i],
-                    None => {
-                        found = dom.offsets.map(|d| grid.cell(&(*x + *f * d)));
-                        &found
-                    }
-                };
-                let mut v_half = Vector3::zeros();
-                let mut acc = Vector3::zeros();
-                // Material velocity gradient dF/dt = Σ_a v_a ⊗ g_a0.
-                let mut f_dot = Matrix3::zeros();
-                for a in 0..8 {
-                    let st = grid.cell_stencil(&cells[a]);
-                    let (mut va, mut aa) = (Vector3::zeros(), Vector3::zeros());
-                    for n in 0..8 {
-                        let node = &grid.motion[st.nodes[n]];
-                        va += node.velocity * st.weights[n];
-                        aa += node.acceleration * st.weights[n];
-                    }
-                    v_half += va * dom.weights[a];
-                    acc += aa * dom.weights[a];
-                    f_dot += va * dom.gradients[a].transpose();
-                }
-                *x += v_half * dt;
-                *v += acc * dt;
-                let f_new = *f + f_dot * dt;
-                // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F,
-                // which the stress update reports.
-                *df = f_new * f.try_inverse().unwrap_or(Matrix3::from_element(f64::NAN));
-                *f = f_new;
-            });
+        self.corners.resize(p.len(), [Vector3::zeros(); 8]);
+        let bounds =
+            p.x.par_iter_mut()
+                .zip(p.v.par_iter_mut())
+                .zip(p.def_grad.par_iter_mut())
+                .zip(p.delta_def_grad.par_iter_mut())
+                .zip(p.domain.par_iter())
+                .zip(self.corners.par_iter_mut())
+                .enumerate()
+                .fold(
+                    || CornerBox::EMPTY,
+                    |mut bounds, (i, (((((x, v), f), df), dom), corners))| {
+                        let found;
+                        let cells = match cached {
+                            Some(cells) => &cells[i],
+                            None => {
+                                found = dom.offsets.map(|d| grid.cell(&(*x + *f * d)));
+                                &found
+                            }
+                        };
+                        let mut v_half = Vector3::zeros();
+                        let mut acc = Vector3::zeros();
+                        // Material velocity gradient dF/dt = Σ_a v_a ⊗ g_a0.
+                        let mut f_dot = Matrix3::zeros();
+                        for a in 0..8 {
+                            let st = grid.cell_stencil(&cells[a]);
+                            let (mut va, mut aa) = (Vector3::zeros(), Vector3::zeros());
+                            for n in 0..8 {
+                                let node = &grid.motion[st.nodes[n]];
+                                va += node.velocity * st.weights[n];
+                                aa += node.acceleration * st.weights[n];
+                            }
+                            v_half += va * dom.weights[a];
+                            acc += aa * dom.weights[a];
+                            f_dot += va * dom.gradients[a].transpose();
+                        }
+                        *x += v_half * dt;
+                        *v += acc * dt;
+                        let f_new = *f + f_dot * dt;
+                        // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F,
+                        // which the stress update reports.
+                        *df = f_new * f.try_inverse().unwrap_or(Matrix3::from_element(f64::NAN));
+                        *f = f_new;
+                        bounds.place(corners, x, f, &dom.offsets);
+                        bounds
+                    },
+                )
+                .reduce(|| CornerBox::EMPTY, CornerBox::merge);
+        self.corner_box = bounds.bounds();
+        self.corners_current = true;
+    }
+
+    /// Every point's domain corners `x_a = x_p + F (X_a − X_p)` at its current `x` and `F`, m,
+    /// as the last step placed them (`None` before the first step). Changing `x` or `def_grad`
+    /// of [`Solver::particles`] by hand between steps leaves them stale: call
+    /// [`Solver::moved_by_hand`] then.
+    pub fn corners(&self) -> Option<&[[Vector3<f64>; 8]]> {
+        self.corners_current.then_some(&self.corners[..])
+    }
+
+    /// Say that `x` or `def_grad` of the points were changed outside a step (the corners are
+    /// placed again at the next step).
+    pub fn moved_by_hand(&mut self) {
+        self.corners_current = false;
     }
 
     /// σ^{t+1} = σ̂(F^{t+1}) for every point (the last action of the step: USL).

@@ -355,7 +355,7 @@ impl ShpbModel {
             displacement_m: self.height0 - height,
             height_m: height,
             kinetic_energy_J: p.kinetic_energy(),
-            max_radius_m: max_radius(p),
+            max_radius_m: s.corners().map_or_else(|| max_radius(p), placed_max_radius),
             elastic_energy_J: elastic,
             plastic_dissipation_J: plastic,
             contact_energy_J: contact.map_or(0.0, Contact::penalty_energy),
@@ -495,9 +495,18 @@ fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
 
 /// Largest distance of a domain corner from the loading axis (x = z = 0), m.
 pub fn max_radius(p: &Particles) -> f64 {
-    let r2 = |i: usize| p.corners(i).iter().map(|c| c.x * c.x + c.z * c.z).fold(0.0, f64::max);
     // A max-reduction is exact, so independent of the split.
-    (0..p.len()).into_par_iter().map(r2).reduce(|| 0.0, f64::max).sqrt()
+    (0..p.len()).into_par_iter().map(|i| radius2(&p.corners(i))).reduce(|| 0.0, f64::max).sqrt()
+}
+
+/// [`max_radius`] of corners already placed ([`Solver::corners`]), m.
+fn placed_max_radius(corners: &[[Vector3<f64>; 8]]) -> f64 {
+    corners.par_iter().map(radius2).reduce(|| 0.0, f64::max).sqrt()
+}
+
+/// The largest squared distance of `corners` from the loading axis, m².
+fn radius2(corners: &[Vector3<f64>; 8]) -> f64 {
+    corners.iter().map(|c| c.x * c.x + c.z * c.z).fold(0.0, f64::max)
 }
 
 /// Run `model` to its end time, calling `observe(model)` after every step. Stops at the first
