@@ -194,8 +194,11 @@ pub struct ContactSpec {
     /// conservative, 1.4–2.3 × as many steps on B3–B6, since the springs act on nodes that
     /// carry several points' mass); `"grid"` with the automatic penalty only the grid's (+16 %
     /// in f_i, silently, on B4/G2 where that is 1.16 × the nodal bound; the run warns beyond the
-    /// default's step). An explicit `penalty` always bounds the step (with `"grid"` by the nodal
-    /// bound).
+    /// default's step); `"matched"` the automatic penalty lowered where its springs would bind
+    /// the step, to the stiffest whose nodal bound does not, so that the step is the grid's
+    /// 0.5 h/c_p (0.74 × the penalty and 0.90 × the steps on the paper's B5/G4, see the README,
+    /// "Seventh session"; where the nodal bound does not apply, as `"nodal"`). An explicit
+    /// `penalty` always bounds the step (with `"grid"` and `"matched"` by the nodal bound).
     pub penalty_bound: PenaltyBound,
 }
 
@@ -211,6 +214,9 @@ pub enum PenaltyBound {
     /// With the automatic penalty the grid alone (check it once against dt = 5e-9 s, see the
     /// README).
     Grid,
+    /// The automatic penalty lowered, where its springs would bound the step, to the stiffest
+    /// whose nodal bound does not ([`crate::shpb::model::matched_penalty`]): the step is the grid's.
+    Matched,
 }
 
 impl Default for ContactSpec {

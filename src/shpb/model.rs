@@ -112,6 +112,22 @@ pub const GRID_SAFETY: f64 = 0.5;
 /// 2√(m/κ) is within 0.04 % on B0–B5 (studies/stability.toml, corners), stable up to 1.0 on
 /// B3/G3 and B5/G4; with faces (the same spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
 pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
+/// The automatic `penalty` (N/m per point) whose springs' own nodal step is `springs` (s),
+/// lowered where those springs would bound the automatic step, with the springs' step then
+/// (`contact.penalty_bound = "matched"`): `safety = "auto"` takes
+/// [`CORNER_PENALTY_SAFETY`] × [`with_grid`]`(springs, grid)` against [`GRID_SAFETY`] × `grid`
+/// (`grid` = h/c_p, s), so the springs bind unless their step is at least
+/// `grid / √((CORNER_PENALTY_SAFETY / GRID_SAFETY)² − 1)`, 0.67 × `grid`; their frequency is
+/// linear in κ, so the penalty scales with the square of the ratio of the steps. Unchanged
+/// where the springs do not bind.
+pub fn matched_penalty(penalty: f64, springs: f64, grid: f64) -> (f64, f64) {
+    let needed = grid / ((CORNER_PENALTY_SAFETY / GRID_SAFETY).powi(2) - 1.0).sqrt();
+    if springs >= needed {
+        return (penalty, springs);
+    }
+    (penalty * (springs / needed).powi(2), needed)
+}
+
 /// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
 /// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
 pub const POINT_PENALTY_SAFETY: f64 = 0.5;
@@ -235,25 +251,32 @@ impl ShpbModel {
         let spacing = Vector3::from(case.grid_spacing()?);
         let limits = grid_limits(lo, hi);
         let modulus = material.p_wave_modulus();
-        let penalty = case.contact.penalty.value().unwrap_or(modulus * size);
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
         let points = case.contact.points;
         let grid_limit = spacing.min() / (modulus / density).sqrt();
-        check_size(&case.grid_spacing()?, lo, hi, penalty, modulus * size, case)?;
-        let point_limit = points.penalty_time_step(m_min, penalty);
-        let nodal_limit = {
+        let auto_penalty = case.contact.penalty.value().is_none();
+        let stiff = case.contact.penalty.value().unwrap_or(modulus * size);
+        check_size(&case.grid_spacing()?, lo, hi, stiff, modulus * size, case)?;
+        let springs = {
             let mut grid = Grid::new(spacing, limits);
             let planes = shpb_planes(lo.y, hi.y, 0.0);
-            let springs = (points, penalty);
             let ends = (CONTACT_BAND * size, volume0 / height0);
-            nodal_spring_step(&particles, &mut grid, &planes, springs, ends)
-                .map_or(point_limit, |springs| with_grid(springs, grid_limit))
+            nodal_spring_step(&particles, &mut grid, &planes, (points, stiff), ends)
         };
+        let bound = case.contact.penalty_bound;
+        let (penalty, springs) = match springs {
+            Some(s) if bound == PenaltyBound::Matched && auto_penalty => {
+                let (penalty, s) = matched_penalty(stiff, s, grid_limit);
+                (penalty, Some(s))
+            }
+            _ => (stiff, springs),
+        };
+        let point_limit = points.penalty_time_step(m_min, penalty);
+        let nodal_limit = springs.map_or(point_limit, |s| with_grid(s, grid_limit));
         // The springs bound the step unless the automatic penalty is left out of the bound.
-        let explicit_penalty = case.contact.penalty.value().is_some();
-        let penalty_limit = match case.contact.penalty_bound {
-            PenaltyBound::Grid if !explicit_penalty => f64::INFINITY,
-            PenaltyBound::Nodal | PenaltyBound::Grid => nodal_limit,
+        let penalty_limit = match bound {
+            PenaltyBound::Grid if auto_penalty => f64::INFINITY,
+            PenaltyBound::Nodal | PenaltyBound::Grid | PenaltyBound::Matched => nodal_limit,
             PenaltyBound::Points => point_limit,
         };
         let stable_dt = StableTimeStep { grid: grid_limit, penalty: penalty_limit };

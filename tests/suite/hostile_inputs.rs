@@ -225,7 +225,7 @@ fn bad_case_values_are_refused_with_key_value_and_range() {
         run_case("penalty 1e6 × auto", "[contact]\npenalty = 1e14\n[time]\ndt = \"auto\"\n", &["contact.penalty", "1e14", "automatic penalty"]),
         run_case("safety 0", "[time]\nsafety = 0.0\n", &["time.safety", "= 0", "> 0"]),
         run_case("safety 2", "[time]\nsafety = 2.0\n", &["time.safety", "2", "<= 1"]),
-        run_case("penalty bound soft", "[contact]\npenalty_bound = \"soft\"\n", &["line", "soft", "`nodal`, `points`, `grid`"]),
+        run_case("penalty bound soft", "[contact]\npenalty_bound = \"soft\"\n", &["line", "soft", "`nodal`, `points`, `grid`, `matched`"]),
         run_case("history interval 1 s", "[output]\nhistory_interval = 1.0\n", &["output.history_interval", "1", "loading.end_time"]),
         run_case("history interval 1.5e-12 s", "[output]\nhistory_interval = 1.5e-12\n", &["output.history_interval", "1.5e-12", "history rows"]),
         run_case("1 s of simulated time", "[loading]\nend_time = 1.0\n[time]\ndt = \"auto\"\n[output]\nhistory_interval = 1e-3\n", &["time steps", "1e7", "loading.end_time"]),

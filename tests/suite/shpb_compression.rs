@@ -352,6 +352,18 @@ fn auto_time_step_gives_the_fixed_step_forces() {
     assert!(diff < 0.01, "f_i differs by {diff}");
 }
 
+/// `mesh` on G2 with face contact, μ = 0.1, `dt = "auto"`, the paper's travel (1.6 mm) at
+/// 40 m/s in 40 µs.
+fn fast_faces_case(mesh: &str) -> Case {
+    let mut case = small_case(0.1, 40e-6);
+    case.specimen.mesh = mesh.into();
+    case.grid.preset = "G2".into();
+    case.loading.velocity = 40.0;
+    case.contact.points = ContactPoints::Faces;
+    case.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    case
+}
+
 #[test]
 fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_step() {
     // B4/G2 with face contact, the paper's travel (1.6 mm) at 40 m/s: the lightest contact
@@ -360,14 +372,9 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_st
     // "nodal") counts that mass, binds the step here, and its step gives the forces of
     // dt = 5e-9 s. (Beyond it, not in general: on B4/G2 at 1.11 × it f_i is 4.9 % high over the
     // whole 150 µs; README, studies/nodal-bound.toml.)
-    let mut fixed = small_case(0.1, 40e-6);
-    fixed.specimen.mesh = "B4".into();
-    fixed.grid.preset = "G2".into();
-    fixed.loading.velocity = 40.0;
-    fixed.contact.points = ContactPoints::Faces;
+    let mut fixed = fast_faces_case("B4");
     fixed.time.dt = AutoOr::Value(5e-9);
-    let mut nodal = fixed.clone();
-    nodal.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
+    let nodal = fast_faces_case("B4");
     let mut points = nodal.clone();
     points.contact.penalty_bound = PenaltyBound::Points;
     let (rows_fixed, _) = run_tail(&fixed, 1e-7);
@@ -387,6 +394,36 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_st
     assert!(dt < 0.5 * limits.grid, "{dt:e} s");
     assert!(dt > 1.7 * point_step, "{dt:e} s vs {point_step:e} s");
     // Measured −0.24 %; the bound is issue 15's accuracy gate.
+    let diff = (f / f_fixed - 1.0).abs();
+    assert!(diff < 0.005, "f_i {f} N vs {f_fixed} N ({diff:e})");
+}
+
+#[test]
+fn matched_penalty_takes_the_grid_step_and_keeps_its_fixed_step_forces() {
+    // contact.penalty_bound = "matched" on B3/G2 (faces, 40 m/s): the automatic penalty is
+    // lowered until its springs' nodal bound no longer binds, so the step is the grid's
+    // 0.5 h/c_p; with that penalty the step gives the forces of dt = 5e-9 s (the springs are
+    // stable there). Against the stiff penalty it is a different model (README, "Seventh
+    // session": −0.32 % in f_i on B3/G2, −0.88 % on B5/G2 over 150 µs at 10.6 m/s).
+    let auto = fast_faces_case("B3");
+    let mut matched = auto.clone();
+    matched.contact.penalty_bound = PenaltyBound::Matched;
+    let mut fixed = matched.clone();
+    fixed.time.dt = AutoOr::Value(5e-9);
+    let (rows_fixed, m_fixed) = run_tail(&fixed, 1e-7);
+    let (rows, m) = run_tail(&matched, 1e-7);
+    let penalty = |m: &ShpbModel| m.solver.contact.as_ref().expect("contact").law.penalty;
+    let stiff = penalty(&build(&auto));
+    let (f_fixed, f) = (rows_fixed.last().expect("a row").f_i_N, rows.last().expect("a row").f_i_N);
+    let (dt, grid) = (m.solver.dt, m.stable_dt.grid);
+    eprintln!(
+        "matched penalty {:.3} × the automatic one; f_i {f_fixed:.1} N at 5e-9 s, {f:.1} N at \
+         {dt:e} s (grid limit {grid:e} s)",
+        penalty(&m) / stiff
+    );
+    assert_eq!(penalty(&m), penalty(&m_fixed), "the penalty does not depend on the step");
+    assert!(penalty(&m) < 0.9 * stiff, "lowered here: {} vs {stiff}", penalty(&m));
+    assert!((dt - 0.5 * grid).abs() < 1e-2 * dt, "{dt:e} s, not the grid's 0.5 × {grid:e} s");
     let diff = (f / f_fixed - 1.0).abs();
     assert!(diff < 0.005, "f_i {f} N vs {f_fixed} N ({diff:e})");
 }
