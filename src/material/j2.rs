@@ -72,7 +72,9 @@ impl Material for J2Plasticity {
             return Err(MaterialError::Inadmissible { det: bv.product() });
         }
         let eps_trial = [0.5 * bv[0].ln(), 0.5 * bv[1].ln(), 0.5 * bv[2].ln()];
-        let out = self.law.update_softened(&eps_trial, start, dt, softening, None)?;
+        let b_trial_principal: [f64; 3] = bv.into();
+        let trial = self.law.elasticity.principal_stress_stretched(&eps_trial, &b_trial_principal);
+        let out = self.law.update_softened(&eps_trial, trial, start, dt, softening, None)?;
         let b_e = Vector3::from_fn(|i, _| (2.0 * out.eps[i]).exp());
         state.be = v * Matrix3::from_diagonal(&b_e) * v.transpose();
         state.frame = v;

@@ -75,13 +75,23 @@ impl<T: DualNum<f64> + Copy> Elasticity<T> {
     /// Principal Kirchhoff stress and moduli for the principal elastic log strains `eps`
     /// (Eq. 11 with Eq. 12, or the Hencky law).
     pub fn principal_stress(&self, eps: &[T; 3]) -> PrincipalStress<T> {
+        let b = match self.law {
+            ElasticLaw::NeoHooke => eps.map(|e| (e * 2.0).exp()),
+            ElasticLaw::Hencky => [T::from(1.0); 3], // (unused by Hencky)
+        };
+        self.principal_stress_stretched(eps, &b)
+    }
+
+    /// [`Elasticity::principal_stress`] where the principal `b_i = exp(2ε_i)` are known
+    /// already (the eigenvalues of the trial `b_e`), which saves their exponentials; the Hencky
+    /// law uses `eps` alone.
+    pub fn principal_stress_stretched(&self, eps: &[T; 3], b: &[T; 3]) -> PrincipalStress<T> {
         let (lambda, mu) = (self.lambda, self.mu);
         let zero = T::from(0.0);
         let mut tau = [zero; 3];
         let mut moduli = [[zero; 3]; 3];
         match self.law {
             ElasticLaw::NeoHooke => {
-                let b = eps.map(|e| (e * 2.0).exp()); // principal b_e
                 let j2 = b[0] * b[1] * b[2];
                 for i in 0..3 {
                     tau[i] = lambda * 0.5 * (j2 - 1.0) + mu * (b[i] - 1.0);
@@ -320,20 +330,23 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         dt: f64,
         trace: Option<&mut Vec<f64>>,
     ) -> Result<PrincipalState<T>, MaterialError> {
-        self.update_softened(eps_trial, start, dt, self.softening(&start), trace)
+        let trial = self.elasticity.principal_stress(eps_trial);
+        self.update_softened(eps_trial, trial, start, dt, self.softening(&start), trace)
     }
 
-    /// As [`PrincipalLaw::update_traced`] with the thermal factor `softening = Θ(T_n)` given
-    /// ([`PrincipalLaw::softening`], for a caller that needed it before).
+    /// As [`PrincipalLaw::update_traced`] with the trial stress `trial` at `eps_trial` and the
+    /// thermal factor `softening = Θ(T_n)` given ([`Elasticity::principal_stress`] or
+    /// [`Elasticity::principal_stress_stretched`], [`PrincipalLaw::softening`]: for a caller
+    /// that had them before).
     pub fn update_softened(
         &self,
         eps_trial: &[T; 3],
+        trial: PrincipalStress<T>,
         start: History<T>,
         dt: f64,
         softening: T,
         mut trace: Option<&mut Vec<f64>>,
     ) -> Result<PrincipalState<T>, MaterialError> {
-        let trial = self.elasticity.principal_stress(eps_trial);
         let elastic = PrincipalState {
             eps: *eps_trial,
             tau: trial.tau,
