@@ -109,7 +109,7 @@ fn is_default<T: Default + PartialEq>(value: &T) -> bool {
 
 /// Parameters of the finite J2 law (Eq. 9–12). Defaults are Table 1 of the seed paper:
 /// 42CrMo4 at 400 °C, strain rate ≈ 2661.9 1/s. The keys after `plasticity` go beyond the
-/// paper (defaults in [`defaults`]); absent, the law is the paper's.
+/// paper (defaults in `defaults`); absent, the law is the paper's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialParams {

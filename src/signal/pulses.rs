@@ -207,7 +207,7 @@ pub struct Delays {
 
 /// The delays of the reflected and transmitted windows: from the setup's `reflected_start` /
 /// `transmitted_start` where given, else 2 d_I / c0 and (d_I + d_T) / c0, or with
-/// `align = "cross_correlation"` both from the records (see [`correlated_delays`]).
+/// `align = "cross_correlation"` both from the records (see `correlated_delays`).
 pub fn delays(
     (incident_gauge, transmitted_gauge): (&[f64], &[f64]),
     (time0, dt): (f64, f64),

@@ -109,7 +109,7 @@ pub struct PlanInputs<'a> {
     pub name: &'a str,
     /// The study file.
     pub study: PathBuf,
-    /// The study's output folder (results/<name>).
+    /// The study's output folder (`results/<name>`).
     pub out_dir: PathBuf,
     /// The shpb-study executable the tasks run.
     pub exe: PathBuf,
