@@ -1,6 +1,7 @@
 //! One explicit time step of Table 3: Update-Stress-Last with leapfrog stepping and lumped mass.
 
 use super::contact::{Contact, TooDeep};
+use super::cpdi::CpdiDomain;
 use super::grid::{Cell, Grid, Node, OutsideGrid};
 use super::particles::{CornerBox, Particles};
 use crate::material::{Material, MaterialError};
@@ -243,29 +244,7 @@ impl Solver {
                                 &found
                             }
                         };
-                        let mut v_half = Vector3::zeros();
-                        let mut acc = Vector3::zeros();
-                        // Material velocity gradient dF/dt = Σ_a v_a ⊗ g_a0.
-                        let mut f_dot = Matrix3::zeros();
-                        for a in 0..8 {
-                            let st = grid.cell_stencil(&cells[a]);
-                            let (mut va, mut aa) = (Vector3::zeros(), Vector3::zeros());
-                            for n in 0..8 {
-                                let node = &grid.motion[st.nodes[n]];
-                                va += node.velocity * st.weights[n];
-                                aa += node.acceleration * st.weights[n];
-                            }
-                            v_half += va * dom.weights[a];
-                            acc += aa * dom.weights[a];
-                            f_dot += va * dom.gradients[a].transpose();
-                        }
-                        *x += v_half * dt;
-                        *v += acc * dt;
-                        let f_new = *f + f_dot * dt;
-                        // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F,
-                        // which the stress update reports.
-                        *df = f_new * f.try_inverse().unwrap_or(Matrix3::from_element(f64::NAN));
-                        *f = f_new;
+                        gather_point(grid, dom, cells, dt, (x, v, f, df));
                         bounds.place(corners, x, f, &dom.offsets);
                         bounds
                     },
@@ -335,6 +314,42 @@ impl Solver {
 fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matrix3<f64> {
     let f_inv_t = f.try_inverse().map_or(Matrix3::from_element(f64::NAN), |m| m.transpose());
     tau * f_inv_t * v0
+}
+
+/// Move one point with the grid solution at its domain's corners in `cells`: `x += v^{t+1/2}
+/// Δt`, `v += a Δt`, `F ← F + Ḟ Δt` with `Ḟ = Σ_a v_a ⊗ g_a0`, and `ΔF = F^{t+1} (F^t)⁻¹`
+/// (Eq. 5, 6).
+#[inline]
+fn gather_point(
+    grid: &Grid,
+    dom: &CpdiDomain,
+    cells: &[Cell; 8],
+    dt: f64,
+    (x, v, f, df): (&mut Vector3<f64>, &mut Vector3<f64>, &mut Matrix3<f64>, &mut Matrix3<f64>),
+) {
+    let mut v_half = Vector3::zeros();
+    let mut acc = Vector3::zeros();
+    // Material velocity gradient dF/dt = Σ_a v_a ⊗ g_a0.
+    let mut f_dot = Matrix3::zeros();
+    for a in 0..8 {
+        let st = grid.cell_stencil(&cells[a]);
+        let (mut va, mut aa) = (Vector3::zeros(), Vector3::zeros());
+        for n in 0..8 {
+            let node = &grid.motion[st.nodes[n]];
+            va += node.velocity * st.weights[n];
+            aa += node.acceleration * st.weights[n];
+        }
+        v_half += va * dom.weights[a];
+        acc += aa * dom.weights[a];
+        f_dot += va * dom.gradients[a].transpose();
+    }
+    *x += v_half * dt;
+    *v += acc * dt;
+    let f_new = *f + f_dot * dt;
+    // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F, which the
+    // stress update reports.
+    *df = f_new * f.try_inverse().unwrap_or(Matrix3::from_element(f64::NAN));
+    *f = f_new;
 }
 
 /// Scatter point `i`'s mass, momentum and force to the nodes of its 8 `corners` (Eq. 7),
