@@ -9,6 +9,9 @@ use nalgebra::{Matrix3, Vector3};
 /// diagonal: off-diagonal entries at 1e-16 of the eigenvalues, their round-off. An entry `e`
 /// left over perturbs the reconstruction `V f(λ) Vᵀ` by about `e f'`, i.e. by round-off.
 const OFF_TOLERANCE: f64 = 1e-32;
+/// `4 a_pq² < SMALL_ANGLE · d²` (2⁻⁶⁰) puts a rotation far below the round-off of its square
+/// roots ([`rotate`]).
+const SMALL_ANGLE: f64 = 8.673617379884035e-19;
 /// Upper bound on Jacobi sweeps (convergence is quadratic; 3–5 sweeps reach round-off).
 const MAX_SWEEPS: usize = 24;
 
@@ -67,11 +70,19 @@ pub fn symmetric_eigen3_from(a: &Matrix3<f64>, v0: &Matrix3<f64>) -> (Vector3<f6
 fn rotate(m: &mut [[f64; 3]; 3], v: &mut Matrix3<f64>, p: usize, q: usize, r: usize) {
     let apq = m[p][q];
     let d = m[q][q] - m[p][p];
-    // t = tan of the rotation angle, the smaller root of t² + (d / apq) t − 1 = 0, in the
-    // form with one square root and one division (entries are O(1) here, far from overflow).
-    let h = (d * d + 4.0 * apq * apq).sqrt();
-    let t = 2.0 * apq / if d >= 0.0 { d + h } else { d - h };
-    let c = 1.0 / (t * t + 1.0).sqrt();
+    let (t, c) = if 4.0 * apq * apq < SMALL_ANGLE * d * d {
+        // d² + 4 apq² rounds to d², so h = |d| and t = 2 apq / (±2|d|) = apq / d, whose square
+        // is lost against 1, so c = 1: the numbers of the branch below without its roots (a
+        // fifth of the rotations of the SHPB model's stress updates, counted).
+        (apq / d, 1.0)
+    } else {
+        // t = tan of the rotation angle, the smaller root of t² + (d / apq) t − 1 = 0, in the
+        // form with one square root and one division (entries are O(1) here, far from
+        // overflow).
+        let h = (d * d + 4.0 * apq * apq).sqrt();
+        let t = 2.0 * apq / if d >= 0.0 { d + h } else { d - h };
+        (t, 1.0 / (t * t + 1.0).sqrt())
+    };
     let s = t * c;
     m[p][p] -= t * apq;
     m[q][q] += t * apq;
