@@ -55,19 +55,27 @@ pub fn symmetric_eigen3_from(a: &Matrix3<f64>, v0: &Matrix3<f64>) -> (Vector3<f6
         // Rotate only where the entry matters: skipping entries already below round-off
         // saves the last sweep's square roots and divisions (quadratic convergence).
         let negligible = OFF_TOLERANCE / 3.0 * diag;
-        for (p, q, r) in [(0, 1, 2), (0, 2, 1), (1, 2, 0)] {
-            if m[p][q] * m[p][q] > negligible {
-                rotate(&mut m, &mut v, p, q, r);
-            }
+        if m[0][1] * m[0][1] > negligible {
+            rotate::<0, 1, 2>(&mut m, &mut v);
+        }
+        if m[0][2] * m[0][2] > negligible {
+            rotate::<0, 2, 1>(&mut m, &mut v);
+        }
+        if m[1][2] * m[1][2] > negligible {
+            rotate::<1, 2, 0>(&mut m, &mut v);
         }
     }
     (Vector3::new(m[0][0], m[1][1], m[2][2]), v)
 }
 
-/// One Jacobi rotation in the (p, q) plane that zeroes `m[p][q]` (r is the third index):
-/// `m ← Jᵀ m J`, `V ← V J`.
+/// One Jacobi rotation in the (P, Q) plane that zeroes `m[P][Q]` (R is the third index):
+/// `m ← Jᵀ m J`, `V ← V J`. The indices are constants, so that the matrices stay in registers.
 #[inline]
-fn rotate(m: &mut [[f64; 3]; 3], v: &mut Matrix3<f64>, p: usize, q: usize, r: usize) {
+fn rotate<const P: usize, const Q: usize, const R: usize>(
+    m: &mut [[f64; 3]; 3],
+    v: &mut Matrix3<f64>,
+) {
+    let (p, q, r) = (P, Q, R);
     let apq = m[p][q];
     let d = m[q][q] - m[p][p];
     let (t, c) = if 4.0 * apq * apq < SMALL_ANGLE * d * d {
