@@ -112,6 +112,10 @@ pub const GRID_SAFETY: f64 = 0.5;
 /// 2√(m/κ) is within 0.04 % on B0–B5 (studies/stability.toml, corners), stable up to 1.0 on
 /// B3/G3 and B5/G4; with faces (the same spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
 pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
+/// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
+/// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
+pub const POINT_PENALTY_SAFETY: f64 = 0.5;
+
 /// The automatic `penalty` (N/m per point) whose springs' own nodal step is `springs` (s),
 /// lowered where those springs would bound the automatic step, with the springs' step then
 /// (`contact.penalty_bound = "matched"`): `safety = "auto"` takes
@@ -127,10 +131,6 @@ pub fn matched_penalty(penalty: f64, springs: f64, grid: f64) -> (f64, f64) {
     }
     (penalty * (springs / needed).powi(2), needed)
 }
-
-/// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
-/// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
-pub const POINT_PENALTY_SAFETY: f64 = 0.5;
 
 impl StableTimeStep {
     /// The governing (smaller) limit, s.
