@@ -4,7 +4,7 @@
 use super::eigen3::{symmetric_eigen3, symmetric_eigen3_from};
 use super::{
     von_mises_flow, ElasticLaw, History, Material, MaterialError, NeoHooke, PointState,
-    PrincipalLaw,
+    PrincipalLaw, StepStart,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -29,14 +29,13 @@ impl J2Plasticity {
     fn neo_hooke_elastic(
         &self,
         b_trial: &Matrix3<f64>,
-        start: &History<f64>,
-        softening: f64,
+        at: &StepStart<f64>,
     ) -> Option<Matrix3<f64>> {
         let e = &self.law.elasticity;
         if e.law != ElasticLaw::NeoHooke {
             return None;
         }
-        if let Some(limit) = self.law.yield_limit(start, softening) {
+        if let Some(limit) = self.law.yield_limit(at) {
             let dev = b_trial - Matrix3::identity() * (b_trial.trace() / 3.0);
             let q_trial = e.mu * (1.5 * dev.norm_squared()).sqrt(); // Eq. 9
             if q_trial > limit {
@@ -60,9 +59,9 @@ impl Material for J2Plasticity {
             temperature: state.temperature,
             rate: state.plastic_rate,
         };
-        // Θ(T_n) once for the elastic check and the return.
-        let softening = self.law.softening(&start);
-        if let Some(tau) = self.neo_hooke_elastic(&b_trial, &start, softening) {
+        // Θ(T_n), y(α_n) and y'(α_n) once for the elastic check and the return.
+        let at = self.law.step_start(&start);
+        if let Some(tau) = self.neo_hooke_elastic(&b_trial, &at) {
             state.be = b_trial;
             state.plastic_rate = 0.0;
             return Ok(tau);
@@ -74,9 +73,8 @@ impl Material for J2Plasticity {
         let eps_trial = [0.5 * bv[0].ln(), 0.5 * bv[1].ln(), 0.5 * bv[2].ln()];
         let b_trial_principal: [f64; 3] = bv.into();
         let trial = self.law.elasticity.principal_stress_stretched(&eps_trial, &b_trial_principal);
-        let out = self.law.update_softened(&eps_trial, trial, start, dt, softening, None)?;
-        let b_e = Vector3::from_fn(|i, _| (2.0 * out.eps[i]).exp());
-        state.be = v * Matrix3::from_diagonal(&b_e) * v.transpose();
+        let out = self.law.update_softened(&eps_trial, trial, start, dt, at, None)?;
+        state.be = v * Matrix3::from_diagonal(&Vector3::from(out.stretches)) * v.transpose();
         state.frame = v;
         state.alpha = out.alpha;
         state.temperature = out.temperature;

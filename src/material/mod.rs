@@ -35,6 +35,7 @@ pub use point::{
 };
 pub use principal::{
     von_mises_flow, ElasticLaw, Elasticity, History, PrincipalLaw, PrincipalState, PrincipalStress,
+    StepStart,
 };
 
 use nalgebra::Matrix3;

@@ -62,29 +62,37 @@ pub struct Elasticity<T> {
     pub mu: T,
 }
 
-/// Principal Kirchhoff stresses (Pa) and their derivatives `D_ij = ∂τ_i/∂ε_j` (Pa).
+/// Principal Kirchhoff stresses (Pa) and their derivatives `D_ij = ∂τ_i/∂ε_j` (Pa) at the
+/// principal elastic log strains `ε_i`, with the stretches `b_i = exp(2ε_i)` they came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PrincipalStress<T> {
     /// Principal Kirchhoff stresses `τ_i`, Pa.
     pub tau: [T; 3],
     /// Elastic moduli `∂τ_i/∂ε_j`, Pa.
     pub moduli: [[T; 3]; 3],
+    /// The principal values `b_i = exp(2ε_i)` of the elastic left Cauchy–Green tensor.
+    pub stretches: [T; 3],
 }
 
 impl<T: DualNum<f64> + Copy> Elasticity<T> {
     /// Principal Kirchhoff stress and moduli for the principal elastic log strains `eps`
     /// (Eq. 11 with Eq. 12, or the Hencky law).
     pub fn principal_stress(&self, eps: &[T; 3]) -> PrincipalStress<T> {
-        let b = match self.law {
-            ElasticLaw::NeoHooke => eps.map(|e| (e * 2.0).exp()),
-            ElasticLaw::Hencky => [T::from(1.0); 3], // (unused by Hencky)
-        };
+        self.principal_stress_stretched(eps, &eps.map(|e| (e * 2.0).exp()))
+    }
+
+    /// [`Elasticity::principal_stress`] at `eps` close to the strains `near.eps` whose stretches
+    /// `near.stretches` are known: `b_i = b_near,i · exp(2(ε_i − ε_near,i))`, the exponential of
+    /// the small difference by its series ([`exp_near`]): the local Newton's iterates differ
+    /// from the trial state and from each other by a plastic increment.
+    fn principal_stress_near(&self, eps: &[T; 3], near: &Stretched<T>) -> PrincipalStress<T> {
+        let b = [0, 1, 2].map(|i| near.stretches[i] * exp_near((eps[i] - near.eps[i]) * 2.0));
         self.principal_stress_stretched(eps, &b)
     }
 
     /// [`Elasticity::principal_stress`] where the principal `b_i = exp(2ε_i)` are known
     /// already (the eigenvalues of the trial `b_e`), which saves their exponentials; the Hencky
-    /// law uses `eps` alone.
+    /// law's stress uses `eps` alone.
     pub fn principal_stress_stretched(&self, eps: &[T; 3], b: &[T; 3]) -> PrincipalStress<T> {
         let (lambda, mu) = (self.lambda, self.mu);
         let zero = T::from(0.0);
@@ -108,7 +116,7 @@ impl<T: DualNum<f64> + Copy> Elasticity<T> {
                 }
             }
         }
-        PrincipalStress { tau, moduli }
+        PrincipalStress { tau, moduli, stretches: *b }
     }
 }
 
@@ -213,6 +221,17 @@ pub struct History<T> {
     pub rate: f64,
 }
 
+/// What a step's flow stress starts from ([`PrincipalLaw::step_start`]), evaluated once per
+/// update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepStart<T> {
+    /// The thermal factor `Θ(T_n)` (1 without thermal softening).
+    pub softening: T,
+    /// `(y(α_n), y'(α_n))` of the hardening, Pa, before the thermal factor; `None` for the
+    /// elastic law.
+    pub hardening: Option<(T, T)>,
+}
+
 /// The flow stress at the end of a step and its derivative, for the local Newton.
 struct Flow<T> {
     /// `Y = y(α_n + Δα)·R(Δα/Δt)·Θ(T_n)`, Pa.
@@ -226,6 +245,9 @@ struct Flow<T> {
 pub struct PrincipalState<T> {
     /// Principal elastic log strains `ε_i = ½ ln b_e,i` after the step.
     pub eps: [T; 3],
+    /// The principal values `b_e,i = exp(2ε_i)` of the elastic left Cauchy–Green tensor after
+    /// the step (computed with the final stress, so free here).
+    pub stretches: [T; 3],
     /// Principal Kirchhoff stresses `τ_i` after the step, Pa.
     pub tau: [T; 3],
     /// Accumulated plastic arc length `α_{n+1}` after the step.
@@ -268,7 +290,8 @@ struct Frozen<'a, T> {
 
 /// What one return is solved for: the trial strains, the history, the hardening, `1/Δt`.
 struct Step<'a, T> {
-    eps_trial: &'a [T; 3],
+    /// The trial strains `ε_trial` and their stretches `exp(2 ε_trial)`.
+    trial: Stretched<T>,
     start: &'a History<T>,
     hardening: &'a Hardening<T>,
     /// The thermal factor `Θ(T_n)` (1 without thermal softening).
@@ -304,20 +327,29 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         self.thermal.as_ref().map_or(T::from(1.0), |t| t.value_and_slope(start.temperature).0)
     }
 
-    /// The flow stress before any plastic flow in the step, `y(α_n)·Θ(T_n)` (the rate factor is
-    /// 1 at zero rate), Pa, with `softening = Θ(T_n)` ([`PrincipalLaw::softening`]): the
-    /// elastic limit of the step; `None` for the elastic law.
-    pub fn yield_limit(&self, start: &History<T>, softening: T) -> Option<T> {
-        Some(self.elastic_limit(self.hardening.as_ref()?, start, softening))
+    /// What the step's flow stress starts from, evaluated once: `Θ(T_n)` and the hardening's
+    /// `y(α_n)`, `y'(α_n)` (one exponential for Eq. 10, where the elastic check and the radial
+    /// start each took one).
+    pub fn step_start(&self, start: &History<T>) -> StepStart<T> {
+        StepStart {
+            softening: self.softening(start),
+            hardening: self.hardening.as_ref().map(|h| h.value_and_slope(start.alpha)),
+        }
     }
 
-    /// `y(α_n)·Θ(T_n)` for `hardening` (see [`PrincipalLaw::yield_limit`]).
-    fn elastic_limit(&self, hardening: &Hardening<T>, start: &History<T>, softening: T) -> T {
-        let y = hardening.yield_stress(start.alpha);
+    /// The flow stress before any plastic flow in the step, `y(α_n)·Θ(T_n)` (the rate factor is
+    /// 1 at zero rate), Pa, from [`PrincipalLaw::step_start`]: the elastic limit of the step;
+    /// `None` for the elastic law.
+    pub fn yield_limit(&self, at: &StepStart<T>) -> Option<T> {
+        at.hardening.map(|(y, _)| self.softened(y, at.softening))
+    }
+
+    /// `value·Θ` with a thermal factor, else `value` (the paper's law, operation for operation).
+    fn softened(&self, value: T, softening: T) -> T {
         if self.thermal.is_some() {
-            y * softening
+            value * softening
         } else {
-            y
+            value
         }
     }
 
@@ -331,12 +363,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         trace: Option<&mut Vec<f64>>,
     ) -> Result<PrincipalState<T>, MaterialError> {
         let trial = self.elasticity.principal_stress(eps_trial);
-        self.update_softened(eps_trial, trial, start, dt, self.softening(&start), trace)
+        self.update_softened(eps_trial, trial, start, dt, self.step_start(&start), trace)
     }
 
     /// As [`PrincipalLaw::update_traced`] with the trial stress `trial` at `eps_trial` and the
-    /// thermal factor `softening = Θ(T_n)` given ([`Elasticity::principal_stress`] or
-    /// [`Elasticity::principal_stress_stretched`], [`PrincipalLaw::softening`]: for a caller
+    /// flow stress at the start `at` given ([`Elasticity::principal_stress`] or
+    /// [`Elasticity::principal_stress_stretched`], [`PrincipalLaw::step_start`]: for a caller
     /// that had them before).
     pub fn update_softened(
         &self,
@@ -344,11 +376,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         trial: PrincipalStress<T>,
         start: History<T>,
         dt: f64,
-        softening: T,
+        at: StepStart<T>,
         mut trace: Option<&mut Vec<f64>>,
     ) -> Result<PrincipalState<T>, MaterialError> {
         let elastic = PrincipalState {
             eps: *eps_trial,
+            stretches: trial.stretches,
             tau: trial.tau,
             alpha: start.alpha,
             delta_alpha: T::from(0.0),
@@ -357,9 +390,12 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         };
         let Some(hardening) = self.hardening.as_ref() else { return Ok(elastic) };
         self.check_step(&start, dt)?;
+        let softening = at.softening;
+        let (y_start, slope_start) =
+            at.hardening.unwrap_or_else(|| hardening.value_and_slope(start.alpha));
         let inv_dt = if self.rate.is_some() { dt.recip() } else { 0.0 };
         let (q_trial, m_trial) = von_mises_flow(&trial.tau);
-        let phi_trial = q_trial - self.elastic_limit(hardening, &start, softening);
+        let phi_trial = q_trial - self.softened(y_start, softening);
         if phi_trial.re() <= 0.0 {
             return Ok(elastic);
         }
@@ -369,10 +405,16 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         // Newton fails from there, it starts again from 3μ (the guess it had before).
         let mdm = flow_stiffness(&m_trial, &trial.moduli);
         let log_offset = self.rate.as_ref().map(|r| r.log_offset(inv_dt));
-        let step = Step { eps_trial, start: &start, hardening, softening, inv_dt, log_offset };
+        let step = Step {
+            trial: Stretched { eps: *eps_trial, stretches: trial.stretches },
+            start: &start,
+            hardening,
+            softening,
+            inv_dt,
+            log_offset,
+        };
         let radial = |stiffness: T| {
-            let slope = hardening.slope(start.alpha);
-            let slope = if self.thermal.is_some() { slope * softening } else { slope };
+            let slope = self.softened(slope_start, softening);
             let guess = phi_trial / (stiffness + slope);
             start_point(eps_trial, &m_trial, guess, guess)
         };
@@ -395,7 +437,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         step: &Step<T>,
         mut trace: Option<&mut Vec<f64>>,
     ) -> Result<PrincipalState<T>, MaterialError> {
-        let mut sys = self.local_system(x0, step);
+        let mut sys = self.local_system(x0, step, &step.trial);
         // With dual numbers one Newton step past convergence makes the derivatives exact.
         let mut polish = T::NDERIV > 0;
         for iteration in 1..=RETURN_MAX_ITERATIONS {
@@ -434,6 +476,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         }
         Ok(PrincipalState {
             eps: [sys.x[0], sys.x[1], sys.x[2]],
+            stretches: sys.stress.stretches,
             tau: sys.stress.tau,
             alpha: start.alpha + delta_alpha,
             delta_alpha,
@@ -562,9 +605,9 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         let x = [state.eps[0], state.eps[1], state.eps[2], state.delta_alpha];
         let inv_dt = if self.rate.is_some() { dt.recip() } else { 0.0 };
         // The Jacobian does not depend on ε_trial; any value serves (∂R/∂ε_trial = −I).
-        let eps_trial = &state.eps;
-        let step = Step { eps_trial, start, hardening, softening, inv_dt, log_offset: None };
-        let sys = self.local_system(x, &step);
+        let here = Stretched { eps: state.eps, stretches: state.stretches };
+        let step = Step { trial: here, start, hardening, softening, inv_dt, log_offset: None };
+        let sys = self.local_system(x, &step, &here);
         let zero = T::from(0.0);
         let jacobian = self.jacobian(&sys, &step);
         let mut deps = [[zero; 3]; 3]; // deps[i][j] = ∂ε_i/∂ε_trial,j
@@ -591,6 +634,8 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// `None` if the Jacobian is singular or no halved step helps.
     fn newton_step(&self, sys: LocalSystem<T>, step: &Step<T>) -> Option<LocalSystem<T>> {
         let delta = solve4(self.jacobian(&sys, step), sys.residual)?;
+        let last =
+            Stretched { eps: [sys.x[0], sys.x[1], sys.x[2]], stretches: sys.stress.stretches };
         let mut scale = 1.0;
         for _ in 0..=MAX_HALVINGS {
             let mut x = sys.x;
@@ -598,7 +643,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
                 x[k] -= delta[k] * scale;
             }
             if step.log_offset.is_some() || x[3].re() >= 0.0 {
-                let next = self.local_system(x, step);
+                let next = self.local_system(x, step, &last);
                 if next.norm <= sys.norm || next.norm < RETURN_TOLERANCE {
                     return Some(next);
                 }
@@ -611,16 +656,18 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// Residual `R` of the return (Eq. 13) at `x = (ε, Δα)`: `R_ε = ε − ε_trial + Δα·m(ε)`,
     /// `R_4 = (q(ε) − Y(Δα, q(ε))) / 3μ` with the flow stress `Y` (Eq. 10 for the paper's law);
     /// [`PrincipalLaw::jacobian`] gives `∂R/∂x` from it when a Newton step needs it.
-    fn local_system(&self, x: [T; 4], step: &Step<T>) -> LocalSystem<T> {
+    /// `near`: a state close to `x` whose stretches are known (the trial state or the last
+    /// iterate).
+    fn local_system(&self, x: [T; 4], step: &Step<T>, near: &Stretched<T>) -> LocalSystem<T> {
         let eps = [x[0], x[1], x[2]];
         let da = if step.log_offset.is_some() { x[3].exp() } else { x[3] };
-        let stress = self.elasticity.principal_stress(&eps);
+        let stress = self.elasticity.principal_stress_near(&eps, near);
         let (q, m) = von_mises_flow(&stress.tau);
         let flow = self.flow(step, da, x[3]);
         let scale = (self.elasticity.mu * 3.0).recip();
         let mut residual = [T::from(0.0); 4];
         for i in 0..3 {
-            residual[i] = eps[i] - step.eps_trial[i] + da * m[i];
+            residual[i] = eps[i] - step.trial.eps[i] + da * m[i];
         }
         residual[3] = (q - flow.stress) * scale;
         let norm = residual.iter().map(|r| r.re() * r.re()).sum::<f64>().sqrt();
@@ -674,6 +721,29 @@ fn start_point<T: DualNum<f64> + Copy>(eps_trial: &[T; 3], m: &[T; 3], guess: T,
     [eps_trial[0] - m[0] * guess, eps_trial[1] - m[1] * guess, eps_trial[2] - m[2] * guess, x4]
 }
 
+/// Principal elastic log strains `eps` with their stretches `b_i = exp(2ε_i)`.
+#[derive(Clone, Copy)]
+struct Stretched<T> {
+    eps: [T; 3],
+    stretches: [T; 3],
+}
+
+/// [`exp_near`] sums the series where `|x|` is at most this (2⁻¹⁰), else calls `exp`.
+const NEAR_EXP: f64 = 9.765625e-4;
+
+/// `exp(x)`: for `|x| ≤` [`NEAR_EXP`] its Taylor series through `x⁶` (the remainder below
+/// `x⁷/7! < 2e-25`, far under round-off) by Horner's rule, else `x.exp()`.
+fn exp_near<T: DualNum<f64> + Copy>(x: T) -> T {
+    if x.re().abs() <= NEAR_EXP {
+        let mut sum = T::from(1.0);
+        for k in (1..=6).rev() {
+            sum = x * sum * (1.0 / k as f64) + 1.0;
+        }
+        return sum;
+    }
+    x.exp()
+}
+
 /// `m·D·m`: the stiffness of the principal stress along the flow direction `m` for the moduli
 /// `d` (Pa; for Hencky 3μ, as m is deviatoric with |m|² = 3/2).
 fn flow_stiffness<T: DualNum<f64> + Copy>(m: &[T; 3], d: &[[T; 3]; 3]) -> T {
@@ -686,9 +756,50 @@ fn flow_stiffness<T: DualNum<f64> + Copy>(m: &[T; 3], d: &[[T; 3]; 3]) -> T {
     mdm
 }
 
-/// Solve the 4×4 system `a·x = b` by Gaussian elimination with partial pivoting (on the real
-/// parts). `None` if `a` is singular.
-fn solve4<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[T; 4]> {
+/// The in-order elimination of [`solve4`] keeps a pivot at least this fraction of every entry
+/// of its column below it: a bound on the growth of its multipliers (≤ 4).
+const IN_ORDER_PIVOT: f64 = 0.25;
+
+/// Solve the 4×4 system `a·x = b` by Gaussian elimination; `None` if `a` is singular. The
+/// return's Jacobian `[[I + Δα N D, m], [m D / 3μ, −Y'/3μ]]` is close to the identity in its
+/// strain block for the small increments of an explicit step, and its largest entries sit on
+/// the diagonal, so it is eliminated in the natural order (the strains, then the Schur
+/// complement of Δα), in straight-line code: the same numbers as partial pivoting whenever that
+/// would not swap. Where a pivot falls below [`IN_ORDER_PIVOT`] of an entry under it (large
+/// increments), it starts again with partial pivoting (on the real parts).
+fn solve4<T: DualNum<f64> + Copy>(a: [[T; 4]; 4], b: [T; 4]) -> Option<[T; 4]> {
+    eliminate_in_order(a, b).or_else(|| eliminate_pivoting(a, b))
+}
+
+/// Gaussian elimination of `a·x = b` in the natural order; `None` where a pivot fails
+/// [`IN_ORDER_PIVOT`] (or is zero or NaN).
+#[inline]
+fn eliminate_in_order<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[T; 4]> {
+    for col in 0..4 {
+        let pivot = a[col][col].re().abs();
+        // (A NaN pivot or entry fails the comparisons.)
+        let dominant =
+            pivot > 0.0 && (col + 1..4).all(|r| pivot >= IN_ORDER_PIVOT * a[r][col].re().abs());
+        if !dominant {
+            return None;
+        }
+        let inv = a[col][col].recip();
+        for row in col + 1..4 {
+            let f = a[row][col] * inv;
+            for k in col + 1..4 {
+                let v = a[col][k];
+                a[row][k] -= f * v;
+            }
+            let v = b[col];
+            b[row] -= f * v;
+        }
+    }
+    Some(back_substitute(&a, b))
+}
+
+/// Gaussian elimination of `a·x = b` with partial pivoting (on the real parts); `None` if `a`
+/// is singular.
+fn eliminate_pivoting<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[T; 4]> {
     for col in 0..4 {
         let pivot =
             (col..4).max_by(|&r, &s| a[r][col].re().abs().total_cmp(&a[s][col].re().abs()))?;
@@ -709,6 +820,12 @@ fn solve4<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[
             b[row] -= f * v;
         }
     }
+    Some(back_substitute(&a, b))
+}
+
+/// `x` of the upper-triangular system that the elimination left in `a` and `b`.
+#[inline]
+fn back_substitute<T: DualNum<f64> + Copy>(a: &[[T; 4]; 4], b: [T; 4]) -> [T; 4] {
     let mut x = b;
     for row in (0..4).rev() {
         let mut acc = x[row];
@@ -717,5 +834,59 @@ fn solve4<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[
         }
         x[row] = acc / a[row][row];
     }
-    Some(x)
+    x
+}
+
+/// The 4×4 solve and the series exponential against answers known independently.
+#[cfg(test)]
+mod tests {
+    use super::{eliminate_in_order, exp_near, solve4, NEAR_EXP};
+
+    #[test]
+    fn exp_near_is_exp_to_round_off() {
+        // 2001 points across the series' range, its ends included: within 2 ulp of exp.
+        for k in -1000..=1000 {
+            let x = NEAR_EXP * k as f64 / 1000.0;
+            let rel = (exp_near(x) - x.exp()).abs() / x.exp();
+            assert!(rel <= 2.0 * f64::EPSILON, "x = {x:e}: {rel:e}");
+        }
+        // Beyond it, exp itself.
+        for x in [-0.5, -2.0 * NEAR_EXP, 1.5 * NEAR_EXP, 3.0, f64::NAN] {
+            assert!(exp_near(x).to_bits() == x.exp().to_bits(), "x = {x}");
+        }
+    }
+
+    fn product(a: &[[f64; 4]; 4], x: &[f64; 4]) -> [f64; 4] {
+        a.map(|row| row.iter().zip(x).map(|(r, v)| r * v).sum())
+    }
+
+    #[test]
+    fn solve4_recovers_known_solutions_with_and_without_pivoting() {
+        let x = [0.3, -1.7, 2.2, 5e-3];
+        // Like the return's Jacobian: near the identity in the strain block, O(1) border.
+        let near_identity = [
+            [1.02, -0.01, -0.01, -1.0],
+            [-0.01, 1.005, 0.005, 0.5],
+            [-0.01, 0.005, 1.005, 0.5],
+            [-0.67, 0.33, 0.33, -0.004],
+        ];
+        // A zero leading pivot and a dominant entry below the diagonal: only pivoting solves it.
+        let needs_pivoting = [
+            [0.0, 1.0, 2.0, 0.5],
+            [3.0, 0.1, -1.0, 0.2],
+            [1.0, 4.0, 0.3, -2.0],
+            [0.5, -1.0, 2.5, 1.0],
+        ];
+        for (a, in_order) in [(near_identity, true), (needs_pivoting, false)] {
+            let b = product(&a, &x);
+            assert_eq!(eliminate_in_order(a, b).is_some(), in_order);
+            let got = solve4(a, b).expect("regular");
+            for k in 0..4 {
+                assert!((got[k] - x[k]).abs() < 1e-13, "{k}: {} vs {}", got[k], x[k]);
+            }
+        }
+        let mut singular = near_identity;
+        singular[3] = singular[0];
+        assert!(solve4(singular, [1.0; 4]).is_none());
+    }
 }
