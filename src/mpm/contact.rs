@@ -434,6 +434,20 @@ impl Contact {
         self.attachments.chunks(per_point).map(|c| c[range.clone()].iter().flatten().count()).sum()
     }
 
+    /// The springs in contact after the last pass (the pairs holding an attachment), as
+    /// `(point, slot)`: the material point and its contact point's slot in the domain (a
+    /// corner, a face of [`hex::FACES`], or 0 for the material point), once per plane it
+    /// touches.
+    pub fn springs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let nc = self.points.per_domain();
+        let per_point = self.planes.len() * nc;
+        let touching = self.flags.iter().enumerate().filter(|(_, f)| f.touching);
+        touching.flat_map(move |(p, _)| {
+            let pairs = self.attachments[p * per_point..(p + 1) * per_point].iter().enumerate();
+            pairs.filter(|(_, a)| a.is_some()).map(move |(s, _)| (p, s % nc))
+        })
+    }
+
     /// Table 3, "if material point is in contact with a body: f_MP ⇐ f_MP + f_pen(x_A)": set
     /// each point's external force to its body force `g m` plus the penalty forces of the
     /// planes at time `t` (on the point, or on its corners), for a step of `dt` (s).

@@ -4,6 +4,7 @@ use super::contact::{Contact, TooDeep};
 use super::cpdi::CpdiDomain;
 use super::grid::{Cell, Grid, Node, OutsideGrid};
 use super::particles::{CornerBox, Particles};
+use super::stability;
 use crate::material::{Material, MaterialError};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
@@ -111,6 +112,8 @@ pub struct Solver {
     /// True while `corners` and `corner_box` hold the corners of the points' current `x` and
     /// `F`: from the grid-to-particle, which moves the points and places their corners, on.
     corners_current: bool,
+    /// Scratch of [`Solver::spring_step_now`]: the springs' two Gershgorin rows per node.
+    node_springs: Vec<[f64; 2]>,
 }
 
 impl Solver {
@@ -132,6 +135,7 @@ impl Solver {
             corner_box: [Vector3::zeros(); 2],
             cells_current: false,
             corners_current: false,
+            node_springs: Vec::new(),
         };
         solver.refresh_stress_measures();
         solver
@@ -260,6 +264,18 @@ impl Solver {
     /// [`Solver::moved_by_hand`] then.
     pub fn corners(&self) -> Option<&[[Vector3<f64>; 8]]> {
         self.corners_current.then_some(&self.corners[..])
+    }
+
+    /// The stable step of the contact springs in contact now on the nodal masses of the last
+    /// step, s ([`stability::spring_step_now`]); `None` before the first step, without contact,
+    /// or with no spring in contact.
+    pub fn spring_step_now(&mut self) -> Option<f64> {
+        let contact = self.contact.as_ref()?;
+        if self.steps == 0 || self.corner_cells.len() != self.particles.len() {
+            return None;
+        }
+        let (grid, cells, p) = (&self.grid, &self.corner_cells, &self.particles);
+        stability::spring_step_now(grid, cells, p, contact, &mut self.node_springs)
     }
 
     /// Say that `x` or `def_grad` of the points were changed outside a step (the corners are

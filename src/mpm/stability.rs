@@ -16,8 +16,8 @@
 //! it separates what was measured, within 0.1 % of dt = 5e-9 s up to 1.006 × it, +0.2 % at
 //! 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
 
-use super::contact::{ContactPoints, RigidPlane};
-use super::grid::Grid;
+use super::contact::{Contact, ContactPoints, RigidPlane};
+use super::grid::{Cell, Grid};
 use super::particles::Particles;
 use crate::mesh::hex;
 use nalgebra::Vector3;
@@ -88,6 +88,68 @@ pub fn nodal_spring_step(
     Some(2.0 / omega2.sqrt())
 }
 
+/// `2 / ω_max` of the springs in contact now ([`Contact::springs`]) on the nodal masses of the
+/// last particle-to-grid, s: `grid` as that step left it, with the cells of every point's
+/// domain corners there (`corner_cells`) and `rows` a scratch buffer. `None` if no spring
+/// holds. A face's spring reaches the nodes through its 4 corners (a quarter each), a
+/// material point's through all 8 with the domain's corner weights.
+///
+/// [`nodal_spring_step`] takes the springs of the start; this one follows the run (the rim
+/// folding onto a plane brings springs onto other nodes). Its `ω_max²` is the smaller of two
+/// Gershgorin bounds, both valid: the rows of `M⁻¹K` (the start's, module docs) and the rows
+/// of the symmetric `M^-½ K M^-½`, `Σ_J K_IJ / √(m_I m_J)` (each the largest over the nodes;
+/// the smaller of the two is taken). The first alone is fooled by a
+/// node that a spring's corner touches with a share ε and nothing else (an end that crossed a
+/// grid plane by round-off): its row is `κ ε / (m_c ε)`, a contact point's own frequency,
+/// while its true share of the spectrum vanishes with ε, as the second row does (`√ε`).
+pub fn spring_step_now(
+    grid: &Grid,
+    corner_cells: &[[Cell; 8]],
+    particles: &Particles,
+    contact: &Contact,
+    rows: &mut Vec<[f64; 2]>,
+) -> Option<f64> {
+    rows.clear();
+    rows.resize(grid.nodes.len(), [0.0; 2]);
+    let kappa = contact.law.penalty * contact.points.penalty_share();
+    // The (node, ψ_I(c)) of contact point `slot` of point `p`, for each of its corners' stencils.
+    let shares = |p: usize, slot: usize, visit: &mut dyn FnMut(usize, f64)| {
+        let cells = &corner_cells[p];
+        let mut corner = |a: usize, share: f64| {
+            let st = grid.cell_stencil(&cells[a]);
+            (0..8).for_each(|n| visit(st.nodes[n], share * st.weights[n]));
+        };
+        match contact.points {
+            ContactPoints::Corners => corner(slot, 1.0),
+            ContactPoints::Faces => hex::FACES[slot].iter().for_each(|&a| corner(a, 0.25)),
+            ContactPoints::MaterialPoints => {
+                let weights = &particles.domain[p].weights;
+                (0..8).for_each(|a| corner(a, weights[a]));
+            }
+        }
+    };
+    let mass = |node: usize| grid.nodes[node].mass;
+    let mut any = false;
+    for (p, slot) in contact.springs() {
+        any = true;
+        // s_c = Σ_J ψ_J(c) / √m_J, then row I gains κ ψ_I(c) and κ ψ_I(c) s_c.
+        let mut s_c = 0.0;
+        shares(p, slot, &mut |node, psi| s_c += psi / mass(node).sqrt());
+        shares(p, slot, &mut |node, psi| {
+            rows[node][0] += kappa * psi;
+            rows[node][1] += kappa * psi * s_c;
+        });
+    }
+    // Each bound is the largest of its rows; the smaller bound holds.
+    let (mut plain, mut symmetric) = (0.0_f64, 0.0_f64);
+    for (node, row) in grid.nodes.iter().zip(rows.iter()).filter(|(n, _)| n.mass > 0.0) {
+        plain = plain.max(row[0] / node.mass);
+        symmetric = symmetric.max(row[1] / node.mass.sqrt());
+    }
+    let omega2 = plain.min(symmetric);
+    (any && omega2 > 0.0).then(|| 2.0 / omega2.sqrt())
+}
+
 /// True if, for every plane, the domain faces whose centre lies within `band` (m) of it at
 /// t = 0 cover at least [`END_COVERAGE`] of `end_area` (m²).
 fn ends_covered(particles: &Particles, planes: &[RigidPlane], band: f64, end_area: f64) -> bool {
@@ -125,7 +187,7 @@ mod tests {
     use super::nodal_spring_step;
     use crate::material::NeoHooke;
     use crate::mesh::{box_mesh, hex};
-    use crate::mpm::{ContactPoints, Grid, Particles, RigidPlane};
+    use crate::mpm::{Contact, ContactPoints, Grid, Particles, PenaltyLaw, RigidPlane, Solver};
     use nalgebra::{DMatrix, DVector, Unit, Vector3};
 
     /// The planes at the bottom and top of `particles` (normals into the material).
@@ -183,6 +245,52 @@ mod tests {
             DMatrix::from_fn(n, n, |i, j| stiffness[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
         let lambda = scaled.symmetric_eigenvalues().max();
         2.0 / lambda.sqrt()
+    }
+
+    #[test]
+    fn running_bound_is_safe_and_close_on_the_springs_in_contact_and_ignores_empty_nodes() {
+        let material = NeoHooke::from_young(200e9, 0.3, 7800.0);
+        let kappa = 4e7;
+        // (spacing, distortion, shift of the points off the cells, tolerance below the exact
+        // step, whether the start's bound is fooled): aligned, where the bound is exact; 1.6 ×
+        // larger cells; and cells twice the domains, aligned but 1e-12 m below, so that the
+        // ends' corners reach the node layer beyond them with a share of 1e-9 and it holds
+        // nothing else (the start's bound drops to about the point limit there).
+        let cases = [
+            (0.5e-3, 0.0, 0.0, 1e-9, false),
+            (0.8e-3, 0.1, 0.37 * 0.8e-3, 0.25, false),
+            (1.0e-3, 0.0, -1e-12, 0.25, true),
+        ];
+        for (spacing, distortion, shift, tight, fooled) in cases {
+            let mesh = box_mesh([4, 3, 4], [2e-3, 1.5e-3, 2e-3], distortion);
+            let mut particles = Particles::from_mesh(&mesh, &material).expect("mesh");
+            particles.x.iter_mut().for_each(|x| *x += Vector3::repeat(shift));
+            // Both planes 1 nm inside the ends, at rest: every end face holds a spring.
+            let mut planes = end_planes(&particles);
+            planes.iter_mut().for_each(|p| p.origin0 += p.normal.into_inner() * 1e-9);
+            let limits = [Vector3::repeat(-1.0), Vector3::repeat(1.0)];
+            let mut grid = Grid::new(Vector3::repeat(spacing), limits);
+            let springs = (ContactPoints::Faces, kappa);
+            let ends = (2e-9, 2e-3 * 2e-3);
+            let start =
+                nodal_spring_step(&particles, &mut grid, &planes, springs, ends).expect("faces");
+            let exact = exact_step(&particles, &mut grid, &planes, kappa);
+            let n = particles.len();
+            let law = PenaltyLaw { penalty: kappa, friction: 0.1 };
+            let mut solver = Solver::new(particles, grid, Box::new(material), 1e-12);
+            assert_eq!(solver.spring_step_now(), None, "before the first step");
+            solver.contact = Some(Contact::new(planes, law, ContactPoints::Faces, 1e-3, n));
+            solver.step().expect("stable");
+            // A step of 1e-12 s moves nothing: the same springs on the same masses.
+            let now = solver.spring_step_now().expect("springs in contact");
+            eprintln!("spacing {spacing:e}, shift {shift:e}: start {start:e} s, now {now:e} s, exact {exact:e} s");
+            assert!(now <= exact * (1.0 + 1e-9), "{now:e} s above exact {exact:e} s");
+            assert!(now >= exact * (1.0 - tight), "{now:e} s vs exact {exact:e} s");
+            assert!(now >= start * (1.0 - 1e-9), "{now:e} s below the start's {start:e} s");
+            // Where the empty layer fools the start's rows, the symmetric rows see through it
+            // (measured: 1.043 × the start's bound, 0.79 of the exact step).
+            assert_eq!(now > 1.02 * start, fooled, "now {now:e} s, start {start:e} s");
+        }
     }
 
     #[test]
