@@ -21,8 +21,10 @@ use std::time::Instant;
 /// kinetic_energy_J, max_radius_m, elastic_energy_J, plastic_dissipation_J, contact_energy_J,
 /// mean_temperature_K, max_temperature_K: the specimen's mass-weighted mean and highest
 /// temperature under adiabatic heating), summary.json (resolved inputs, counts, dt, wall time,
-/// peak and final forces, the moment of contact `onset`, and `warnings`, e.g. material points
-/// larger than 1.3 × the grid spacing, which the grid does not resolve; printed at the end too),
+/// peak and final forces, the moment of contact `onset`, `spring_step`: the lowest stable step
+/// of the contact springs in contact during the run, checked every 10 steps, `lowest_s` and
+/// when, `at_s`, and `warnings`, e.g. material points larger than 1.3 × the grid spacing, which
+/// the grid does not resolve, or a step beyond that lowest one; printed at the end too),
 /// snapshot_NNNN.vtu + specimen.pvd
 /// (open in ParaView; a cell field temperature_K), forces.png (f_i, f_t, f_a like Fig. 8; the
 /// moment of contact marked) and specimen.png (the deformed specimen at the end: mid-plane
@@ -78,6 +80,14 @@ pub fn run(args: &RunArgs) -> CliResult {
         "final forces: f_i = {:.4e} N, f_t = {:.4e} N, f_a = {:.4e} N; height {:.4e} m, max radius {:.4e} m",
         s.final_f_i_N, s.final_f_t_N, s.final_f_a_N, s.final_height_m, s.max_radius_m
     );
+    if let Some(w) = s.spring_step {
+        println!(
+            "contact springs' stable step: lowest {:.3e} s at t = {:.3e} s (dt = {:.2} × it)",
+            w.lowest_s,
+            w.at_s,
+            s.dt_s / w.lowest_s
+        );
+    }
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }

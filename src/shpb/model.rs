@@ -177,6 +177,26 @@ pub struct ShpbModel {
     /// What the case asks of the method that it may not deliver (the run goes ahead; the CLI
     /// prints these and summary.json keeps them).
     pub warnings: Vec<String>,
+    /// The lowest stable step of the contact springs in contact so far (`None` until a spring
+    /// holds at a check).
+    pub spring_step: Option<SpringWatch>,
+}
+
+/// Steps between two checks of the contact springs' stable step during a run
+/// ([`ShpbModel::spring_step`]).
+pub const SPRING_CHECK_STEPS: usize = 10;
+
+/// The contact springs' stable step as the run went: every [`SPRING_CHECK_STEPS`] steps, the
+/// Gershgorin bound of the springs in contact then on the nodal masses then
+/// ([`Solver::spring_step_now`]) with the grid's term ([`with_grid`]); the lowest is kept.
+/// The automatic step is chosen on the springs of the start; a run whose step exceeds this
+/// one later (springs on lighter nodes, the rim folding onto a plane) is warned.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpringWatch {
+    /// The lowest stable step found, s.
+    pub lowest_s: f64,
+    /// The simulated time it was found at, s.
+    pub at_s: f64,
 }
 
 /// Contact points within this fraction of the point size of a plane at the start are the ones
@@ -207,6 +227,22 @@ fn resolution_warning(size: f64, spacing: f64) -> Option<String> {
             limits::approx(spacing)
         )
     })
+}
+
+/// The warning for a step `dt` (s) beyond the contact springs' stable step `springs` (s)
+/// found at time `at` (s) of the run.
+fn spring_watch_warning(dt: f64, springs: f64, at: f64) -> String {
+    format!(
+        "at t = {} s the contact springs' stable step fell to {} s, below the step {} s ({} × \
+         it): the springs in contact then bound the step more than those the step was chosen \
+         on (B4/G2 with penalty_bound = \"grid\": 1.05 × it, f_i +16 %; the default's step \
+         stays within 0.80-0.89 × it on B4/G2 and the paper's B5/G4): compare one run with a \
+         smaller time.dt or time.safety",
+        limits::approx(at),
+        limits::approx(springs),
+        limits::approx(dt),
+        limits::approx(dt / springs)
+    )
 }
 
 /// The warning for a step `dt` (s) of `contact.penalty_bound = "grid"` beyond the step the
@@ -316,12 +352,39 @@ impl ShpbModel {
             n_steps,
             bars,
             warnings,
+            spring_step: None,
         })
     }
 
     /// One time step: with bars, the incident bar's load at the step's end time is set on s_i
-    /// first, and the faces are recorded after it.
+    /// first, and the faces are recorded after it; every [`SPRING_CHECK_STEPS`] steps the
+    /// contact springs' stable step is checked ([`SpringWatch`]).
     pub fn step(&mut self) -> Result<(), Unstable> {
+        self.step_loaded()?;
+        if self.solver.steps.is_multiple_of(SPRING_CHECK_STEPS) {
+            self.watch_springs();
+        }
+        Ok(())
+    }
+
+    /// Check the contact springs' stable step now ([`SpringWatch`]): keep the lowest, and warn
+    /// the first time the step exceeds it.
+    fn watch_springs(&mut self) {
+        let Some(springs) = self.solver.spring_step_now() else { return };
+        let (step, dt, at) =
+            (with_grid(springs, self.stable_dt.grid), self.solver.dt, self.solver.time);
+        let lowest = self.spring_step.map_or(f64::INFINITY, |w| w.lowest_s);
+        if step >= lowest {
+            return;
+        }
+        if step < dt && lowest >= dt {
+            self.warnings.push(spring_watch_warning(dt, step, at));
+        }
+        self.spring_step = Some(SpringWatch { lowest_s: step, at_s: at });
+    }
+
+    /// [`ShpbModel::step`] without the springs' check.
+    fn step_loaded(&mut self) -> Result<(), Unstable> {
         let s = &mut self.solver;
         let (t, dt) = (s.time + s.dt, s.dt);
         let (Some(bars), Some(contact)) = (&mut self.bars, &mut s.contact) else {

@@ -401,5 +401,6 @@ fn summarize(
         onset: ContactOnset::of_rows(history),
         virtual_shpb: None,
         warnings: m.warnings.clone(),
+        spring_step: m.spring_step,
     }
 }

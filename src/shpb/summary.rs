@@ -5,6 +5,7 @@
 
 use super::bars::BarFaces;
 use super::case::Case;
+use super::model::SpringWatch;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -165,6 +166,10 @@ pub struct RunSummary {
     /// The model's warnings ([`crate::shpb::ShpbModel::warnings`]); absent if none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// The lowest stable step of the contact springs in contact during the run and when
+    /// ([`crate::shpb::ShpbModel::spring_step`]); absent if no spring held at a check.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spring_step: Option<SpringWatch>,
 }
 
 /// The moment of contact, by which plots align runs (the seed paper's offset, Fig. 8 and 12):
@@ -316,6 +321,7 @@ impl RunSummary {
             onset: None,
             virtual_shpb: None,
             warnings: Vec::new(),
+            spring_step: None,
         }
     }
 

@@ -450,4 +450,16 @@ fn grid_bound_step_beyond_the_nodal_bound_is_warned_with_the_ratio() {
     let [w] = &m.warnings[..] else { panic!("one warning: {:?}", m.warnings) };
     let said = format!("{} ×", shpb_study::limits::approx(ratio));
     assert!(w.contains("contact.penalty_bound") && w.contains(&said), "{w}");
+    // The running check of the springs in contact (every SPRING_CHECK_STEPS steps) sees it too
+    // once both ends hold springs; the default's step stays within it.
+    for (mut m, beyond) in [(m, true), (build(&nodal), false)] {
+        for _ in 0..20 * model::SPRING_CHECK_STEPS {
+            m.step().expect("stable");
+        }
+        let lowest = m.spring_step.expect("springs in contact").lowest_s;
+        eprintln!("dt {:e} s, lowest springs' step {lowest:e} s, {:?}", m.solver.dt, m.warnings);
+        assert_eq!(m.solver.dt > lowest, beyond, "dt {:e} s, springs {lowest:e} s", m.solver.dt);
+        let warned = m.warnings.iter().any(|w| w.contains("contact springs' stable step fell"));
+        assert_eq!(warned, beyond, "{:?}", m.warnings);
+    }
 }

@@ -92,6 +92,7 @@ impl CaseRunner for FakeRunner {
             max_radius_m: 2e-3,
             onset: None,
             virtual_shpb: None,
+            spring_step: None,
             warnings: if case.specimen.mesh == "B0" { vec![FAKE_WARNING.into()] } else { vec![] },
         };
         atomic_write(&dir.join("summary.json"), &serde_json::to_vec(&summary).unwrap()).unwrap();
