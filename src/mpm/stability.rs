@@ -132,9 +132,14 @@ pub fn spring_step_now(
     let mut any = false;
     for (p, slot) in contact.springs() {
         any = true;
-        // s_c = Σ_J ψ_J(c) / √m_J, then row I gains κ ψ_I(c) and κ ψ_I(c) s_c.
+        // s_c = Σ_J ψ_J(c) / √m_J (over the nodes it reaches: a stencil's zero weight may sit
+        // on a node without mass), then row I gains κ ψ_I(c) and κ ψ_I(c) s_c.
         let mut s_c = 0.0;
-        shares(p, slot, &mut |node, psi| s_c += psi / mass(node).sqrt());
+        shares(p, slot, &mut |node, psi| {
+            if psi > 0.0 {
+                s_c += psi / mass(node).sqrt();
+            }
+        });
         shares(p, slot, &mut |node, psi| {
             rows[node][0] += kappa * psi;
             rows[node][1] += kappa * psi * s_c;
