@@ -112,38 +112,19 @@ pub fn spring_step_now(
     rows.clear();
     rows.resize(grid.nodes.len(), [0.0; 2]);
     let kappa = contact.law.penalty * contact.points.penalty_share();
-    // The (node, ψ_I(c)) of contact point `slot` of point `p`, for each of its corners' stencils.
-    let shares = |p: usize, slot: usize, visit: &mut dyn FnMut(usize, f64)| {
-        let cells = &corner_cells[p];
-        let mut corner = |a: usize, share: f64| {
-            let st = grid.cell_stencil(&cells[a]);
-            (0..8).for_each(|n| visit(st.nodes[n], share * st.weights[n]));
-        };
-        match contact.points {
-            ContactPoints::Corners => corner(slot, 1.0),
-            ContactPoints::Faces => hex::FACES[slot].iter().for_each(|&a| corner(a, 0.25)),
-            ContactPoints::MaterialPoints => {
-                let weights = &particles.domain[p].weights;
-                (0..8).for_each(|a| corner(a, weights[a]));
-            }
-        }
-    };
     let mass = |node: usize| grid.nodes[node].mass;
-    let mut any = false;
+    let mut reach = [(0, 0.0); 64];
     for (p, slot) in contact.springs() {
-        any = true;
+        let reach =
+            spring_reach(grid, &corner_cells[p], particles, contact.points, (p, slot), &mut reach);
         // s_c = Σ_J ψ_J(c) / √m_J (over the nodes it reaches: a stencil's zero weight may sit
         // on a node without mass), then row I gains κ ψ_I(c) and κ ψ_I(c) s_c.
-        let mut s_c = 0.0;
-        shares(p, slot, &mut |node, psi| {
-            if psi > 0.0 {
-                s_c += psi / mass(node).sqrt();
-            }
-        });
-        shares(p, slot, &mut |node, psi| {
+        let s_c: f64 =
+            reach.iter().filter(|(_, psi)| *psi > 0.0).map(|&(n, psi)| psi / mass(n).sqrt()).sum();
+        for &(node, psi) in reach {
             rows[node][0] += kappa * psi;
             rows[node][1] += kappa * psi * s_c;
-        });
+        }
     }
     // Each bound is the largest of its rows; the smaller bound holds.
     let (mut plain, mut symmetric) = (0.0_f64, 0.0_f64);
@@ -152,7 +133,38 @@ pub fn spring_step_now(
         symmetric = symmetric.max(row[1] / node.mass.sqrt());
     }
     let omega2 = plain.min(symmetric);
-    (any && omega2 > 0.0).then(|| 2.0 / omega2.sqrt())
+    (omega2 > 0.0).then(|| 2.0 / omega2.sqrt())
+}
+
+/// The nodes contact point `slot` of point `p` reaches, with its shares `ψ_I(c)`, written into
+/// `out` (a node may come more than once): through each of its corners' stencils (`cells`),
+/// one corner, a face's 4 corners a quarter each, or a material point's 8 with the domain's
+/// corner weights.
+fn spring_reach<'a>(
+    grid: &Grid,
+    cells: &[Cell; 8],
+    particles: &Particles,
+    points: ContactPoints,
+    (p, slot): (usize, usize),
+    out: &'a mut [(usize, f64); 64],
+) -> &'a [(usize, f64)] {
+    let mut len = 0;
+    let mut corner = |a: usize, share: f64| {
+        let st = grid.cell_stencil(&cells[a]);
+        for n in 0..8 {
+            out[len] = (st.nodes[n], share * st.weights[n]);
+            len += 1;
+        }
+    };
+    match points {
+        ContactPoints::Corners => corner(slot, 1.0),
+        ContactPoints::Faces => hex::FACES[slot].iter().for_each(|&a| corner(a, 0.25)),
+        ContactPoints::MaterialPoints => {
+            let weights = &particles.domain[p].weights;
+            (0..8).for_each(|a| corner(a, weights[a]));
+        }
+    }
+    &out[..len]
 }
 
 /// True if, for every plane, the domain faces whose centre lies within `band` (m) of it at
