@@ -3,7 +3,7 @@
 use super::{bad, failed, CliResult};
 use clap::Args;
 use shpb_study::material::stress_update_cost_ns;
-use shpb_study::mesh::{specimen_mesh, HexMesh};
+use shpb_study::mesh::{specimen_mesh, HexMesh, Symmetry};
 use shpb_study::mpm::PhaseTimes;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr};
 use shpb_study::shpb::model::{INCIDENT, TRANSMISSION};
@@ -43,9 +43,12 @@ const PROBE_CALLS: usize = 200_000;
 /// --solution times the time to solution instead: the whole 150 µs case (mesh, grid, friction,
 /// material as above) with dt = "auto", then the same case at --reference-dt (default the
 /// paper's 5e-9 s), and prints for each the steps, the wall time of the step loop (no history
-/// rows, no files) and the final f_i and f_a, and the accuracy gate: both final forces of the
-/// dt = "auto" run within 0.5 % of the reference's (`accuracy gate: pass` or `FAIL`, exit 1).
-/// --steps and --warmup-time do not apply to it.
+/// rows, no files), its phase table and the final f_i and f_a, and the accuracy gate: both
+/// final forces of the dt = "auto" run within 0.5 % of the reference's (`accuracy gate: pass`
+/// or `FAIL`, exit 1).
+/// --steps and --warmup-time do not apply to it. With --symmetry the dt = "auto" run models
+/// a half or a quarter of the specimen and the reference stays the whole specimen, so the
+/// gate holds both the step and the symmetry to the paper's model.
 ///
 /// Examples:
 ///   shpb-study bench
@@ -54,6 +57,7 @@ const PROBE_CALLS: usize = 200_000;
 ///   shpb-study bench --mesh B3 --grid G3 --steps 500 --friction 0.3
 ///   shpb-study bench --bars
 ///   shpb-study bench --solution            (the paper's case: 17 s, then 2.5 min of reference)
+///   shpb-study bench --solution --symmetry quarter
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct BenchArgs {
@@ -84,6 +88,10 @@ pub struct BenchArgs {
     /// Load by the virtual SHPB (elastic bars and striker) instead of the prescribed velocity.
     #[arg(long)]
     bars: bool,
+    /// Mirror planes of the specimen: none, half (x = 0) or quarter (x = 0 and z = 0), as the
+    /// case key specimen.symmetry; the mesh must be symmetric about them (B1, B2, B3, B5, B6).
+    #[arg(long, default_value = "none", value_parser = ["none", "half", "quarter"])]
+    symmetry: String,
     /// Time to solution: the whole case with dt = "auto" against --reference-dt (see above).
     #[arg(long)]
     solution: bool,
@@ -121,6 +129,7 @@ pub fn run(args: &BenchArgs) -> CliResult {
     case.material = super::material(args.material.as_deref())?;
     case.material.plasticity &= !args.elastic;
     case.contact.friction = args.friction;
+    case.specimen.symmetry = args.symmetry.parse().map_err(bad)?;
     if args.bars {
         case.loading.kind = shpb_study::shpb::case::LoadingKind::Bars;
     }
@@ -151,11 +160,17 @@ fn time_to_solution(args: &BenchArgs, case: &Case, mesh: &HexMesh) -> CliResult 
     auto.time.dt = AutoOr::Auto(AutoKeyword::Auto);
     let mut reference = case.clone();
     reference.time.dt = AutoOr::Value(dt);
+    reference.specimen.symmetry = Symmetry::None;
     // Both models first, so that a bad reference step is refused before the first run.
     let auto_model = ShpbModel::new(&auto, mesh).map_err(bad)?;
     let reference_model = ShpbModel::new(&reference, mesh)
         .map_err(|e| bad(format!("--reference-dt = {dt:e} s: {e}")))?;
-    println!("threads: {}; material points: {}", rayon::current_num_threads(), mesh.cells.len());
+    println!(
+        "threads: {}; material points: {} (reference: {})",
+        rayon::current_num_threads(),
+        auto_model.solver.particles.len(),
+        reference_model.solver.particles.len()
+    );
     let auto_end = whole_run(auto_model, "dt = \"auto\"")?;
     let reference_end = whole_run(reference_model, &format!("reference dt = {dt:e} s"))?;
     let deviation = |f: fn(&HistoryRow) -> f64| f(&auto_end) / f(&reference_end) - 1.0;
@@ -186,6 +201,7 @@ fn whole_run(mut model: ShpbModel, label: &str) -> Result<HistoryRow, super::Cli
         "{label}: {} steps of {:.4e} s in {wall:.2} s wall; final f_i {:.1} N, f_a {:.1} N",
         model.n_steps, model.solver.dt, end.f_i_N, end.f_a_N
     );
+    print_phases(&model.solver.timers);
     Ok(end)
 }
 
@@ -200,8 +216,9 @@ fn bench(args: &BenchArgs, case: &Case, model: &mut ShpbModel) -> CliResult {
         "elastic".to_string()
     };
     println!(
-        "material points: {n} (mesh {}, grid {}, {law}, friction {}, {}, timed dt = {:.4e} s)",
+        "material points: {n} (mesh {}, symmetry {}, grid {}, {law}, friction {}, {}, timed dt = {:.4e} s)",
         args.mesh,
+        args.symmetry,
         args.grid,
         args.friction,
         if args.bars { "loaded by bars" } else { "prescribed velocity" },

@@ -4,8 +4,10 @@
 pub mod cylinder;
 pub mod gmsh;
 pub mod hex;
+pub mod symmetry;
 
 pub use cylinder::{cylinder, CylinderDivisions, SpecimenPreset};
+pub use symmetry::{symmetric_part, Symmetry};
 
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
@@ -61,6 +63,22 @@ pub enum MeshError {
         element: usize,
         /// The smallest det J found.
         det_j: f64,
+    },
+    /// The mesh is not mirror-symmetric about a symmetry plane.
+    #[error("specimen.symmetry: the mesh is not mirror-symmetric about the plane {plane} (element {element} has no mirror image); it must be centred on the axis x = z = 0 and symmetric about the planes, or use symmetry = \"none\"")]
+    NotMirrorSymmetric {
+        /// 0-based element index.
+        element: usize,
+        /// The plane, e.g. `x = 0`.
+        plane: &'static str,
+    },
+    /// An element crosses a symmetry plane, which must be made of element faces.
+    #[error("specimen.symmetry: element {element} crosses the symmetry plane {plane}; the planes must be element faces (O-grid presets with an even n: B1, B2, B3, B5, B6; B0 and B4 have a row of elements across the axis), or use symmetry = \"none\"")]
+    AcrossMirrorPlane {
+        /// 0-based element index.
+        element: usize,
+        /// The plane, e.g. `x = 0`.
+        plane: &'static str,
     },
 }
 

@@ -1,5 +1,6 @@
-//! The regular background grid (CBG): trilinear cells of spacing (dx, dy, dz), no boundary
-//! conditions, unrestricted in space.
+//! The regular background grid (CBG): trilinear cells of spacing (dx, dy, dz), unrestricted in
+//! space, with optional mirror planes through the origin (a symmetric model's planes,
+//! [`Grid::set_mirror`]) as its only boundary condition.
 //!
 //! Nodes sit on the lattice `x = (i dx, j dy, k dz)` anchored at the world origin. Each step the
 //! active block of nodes is refitted to the box covering every CPDI corner, so the grid follows
@@ -70,6 +71,8 @@ pub struct Grid {
     dims: [usize; 3],
     /// Region no corner may leave: `[min, max]`, m.
     limits: [Vector3<f64>; 2],
+    /// Axes whose plane through the origin is a mirror plane.
+    mirror: [bool; 3],
     /// Assembled grid vectors, one per node of the block.
     pub nodes: Vec<Node>,
     /// Grid solution, one per node of the block (after [`Grid::compute_solution`]).
@@ -97,9 +100,20 @@ impl Grid {
             lo: [0; 3],
             dims: [0; 3],
             limits,
+            mirror: [false; 3],
             nodes: Vec::new(),
             motion: Vec::new(),
         }
+    }
+
+    /// Make the planes x_d = 0 of the `axes` set mirror planes: the grid then holds the
+    /// solution of the body together with its mirror images. [`Grid::compute_solution`] adds
+    /// what the nodes beyond a plane received, mirrored, to their images, takes the normal
+    /// momentum and force off the nodes on the plane (the mirror image's cancel them), and sets
+    /// the nodes beyond the plane to the mirror images of theirs, so a point near the plane
+    /// reads the whole body's field.
+    pub fn set_mirror(&mut self, axes: [bool; 3]) {
+        self.mirror = axes;
     }
 
     /// Nodes per axis of the active block.
@@ -109,9 +123,8 @@ impl Grid {
 
     /// Position of node `index`, m.
     pub fn node_position(&self, index: usize) -> Vector3<f64> {
-        let [_, ny, nz] = self.dims;
-        let ijk = [index / (ny * nz), (index / nz) % ny, index % nz];
-        Vector3::from_fn(|d, _| (self.lo[d] + ijk[d] as i64) as f64 * self.spacing[d])
+        let lattice = self.lattice(index);
+        Vector3::from_fn(|d, _| lattice[d] as f64 * self.spacing[d])
     }
 
     /// Refit the active block to cover the box `[min, max]` and zero all nodes.
@@ -125,6 +138,8 @@ impl Grid {
         for d in 0..3 {
             let lo = (min[d] * self.inv_spacing[d]).floor() as i64;
             let hi = (max[d] * self.inv_spacing[d]).floor() as i64 + 1;
+            // A node beyond a mirror plane needs its image in the block.
+            let hi = if self.mirror[d] { hi.max(-lo) } else { hi };
             self.lo[d] = lo;
             self.dims[d] = (hi - lo + 1) as usize;
         }
@@ -192,6 +207,7 @@ impl Grid {
     /// `v^{t+1/2} = p/M + a^t Δt` into [`Grid::motion`].
     pub fn compute_solution(&mut self, dt: f64) {
         use rayon::prelude::*;
+        self.apply_mirror();
         self.motion.resize(self.nodes.len(), NodeMotion::default());
         self.motion.par_iter_mut().zip(&self.nodes).for_each(|(m, n)| {
             if n.mass <= 0.0 {
@@ -201,5 +217,64 @@ impl Grid {
             let a = n.force / n.mass;
             *m = NodeMotion { velocity: n.momentum / n.mass + a * dt, acceleration: a };
         });
+    }
+
+    /// The mirror planes' conditions on the assembled nodes (see [`Grid::set_mirror`]), in
+    /// node order (deterministic).
+    fn apply_mirror(&mut self) {
+        if !self.mirror.contains(&true) {
+            return;
+        }
+        for index in 0..self.nodes.len() {
+            if let Some((image, flip)) = self.mirror_image(index) {
+                let ghost = self.nodes[index];
+                let node = &mut self.nodes[image];
+                node.mass += ghost.mass;
+                node.momentum += ghost.momentum.component_mul(&flip);
+                node.force += ghost.force.component_mul(&flip);
+            }
+        }
+        for index in 0..self.nodes.len() {
+            let lattice = self.lattice(index);
+            let node = &mut self.nodes[index];
+            for d in (0..3).filter(|&d| self.mirror[d] && lattice[d] == 0) {
+                node.momentum[d] = 0.0;
+                node.force[d] = 0.0;
+            }
+        }
+        for index in 0..self.nodes.len() {
+            if let Some((image, flip)) = self.mirror_image(index) {
+                let node = self.nodes[image];
+                self.nodes[index] = Node {
+                    mass: node.mass,
+                    momentum: node.momentum.component_mul(&flip),
+                    force: node.force.component_mul(&flip),
+                };
+            }
+        }
+    }
+
+    /// Lattice coordinates of node `index` of the block.
+    fn lattice(&self, index: usize) -> [i64; 3] {
+        let [_, ny, nz] = self.dims;
+        let ijk = [index / (ny * nz), (index / nz) % ny, index % nz];
+        std::array::from_fn(|d| self.lo[d] + ijk[d] as i64)
+    }
+
+    /// For a node beyond a mirror plane: its image's index and the signs (±1 per axis) that
+    /// mirror a vector onto it; `None` for a node on the body's side of every plane.
+    fn mirror_image(&self, index: usize) -> Option<(usize, Vector3<f64>)> {
+        let lattice = self.lattice(index);
+        let beyond = |d: usize| self.mirror[d] && lattice[d] < 0;
+        if !(0..3).any(beyond) {
+            return None;
+        }
+        let flip = Vector3::from_fn(|d, _| if beyond(d) { -1.0 } else { 1.0 });
+        let [_, ny, nz] = self.dims;
+        let local = [0, 1, 2].map(|d| {
+            let image = if beyond(d) { -lattice[d] } else { lattice[d] };
+            (image - self.lo[d]) as usize
+        });
+        Some(((local[0] * ny + local[1]) * nz + local[2], flip))
     }
 }

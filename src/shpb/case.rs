@@ -5,6 +5,7 @@
 
 use crate::limits::{self, number as shown, Range};
 use crate::material::MaterialParams;
+use crate::mesh::Symmetry;
 use crate::mpm::ContactPoints;
 use crate::output::vtu::VtuFormat;
 use crate::signal::setup::{Bars, Filter, Gauges, PulseDetection, Specimen, Striker};
@@ -104,11 +105,17 @@ pub struct SpecimenSpec {
     /// Mesh preset `"B0"`…`"B6"` (Table 2) or a path to a Gmsh .msh 4.1 file (used as it stands,
     /// axis along y). A relative path is relative to the case file.
     pub mesh: String,
+    /// Mirror planes through the axis: `"none"` (the whole specimen, the paper's model),
+    /// `"half"` (x ≥ 0, mirrored at x = 0) or `"quarter"` (x ≥ 0, z ≥ 0, mirrored at x = 0 and
+    /// z = 0): the same motion with a half or a quarter of the points; forces and energies
+    /// are reported for the whole specimen, snapshots hold the modelled part.
+    #[serde(skip_serializing_if = "Symmetry::is_none")]
+    pub symmetry: Symmetry,
 }
 
 impl Default for SpecimenSpec {
     fn default() -> Self {
-        Self { diameter: 4e-3, height: 4e-3, mesh: "B5".into() }
+        Self { diameter: 4e-3, height: 4e-3, mesh: "B5".into(), symmetry: Symmetry::None }
     }
 }
 
@@ -506,7 +513,26 @@ impl Case {
         if is_mesh_preset(&s.mesh) {
             check_grid(self.grid_spacing()?, [s.diameter, s.height, s.diameter], "the specimen")?;
         }
+        self.check_symmetry()?;
         self.check_rig()
+    }
+
+    /// A symmetric model of a preset needs element faces on its mirror planes: an even number
+    /// of cells across the central block (a mesh file is checked when the model is built).
+    fn check_symmetry(&self) -> Result<(), CaseError> {
+        let s = &self.specimen;
+        let Ok(preset) = s.mesh.parse::<crate::mesh::SpecimenPreset>() else { return Ok(()) };
+        if s.symmetry == Symmetry::None || preset.divisions().n.is_multiple_of(2) {
+            return Ok(());
+        }
+        Err(CaseError::Invalid {
+            key: "specimen.symmetry".into(),
+            value: format!("{:?} with specimen.mesh = {:?}", s.symmetry.name(), s.mesh),
+            allowed: "must be \"none\" for B0 and B4, whose central row of elements lies across \
+                      the axis; \"half\" and \"quarter\" need element faces on the planes \
+                      x = 0 and z = 0 (B1, B2, B3, B5, B6)"
+                .into(),
+        })
     }
 
     /// The rig tables (their ranges, and the gauges on their bars), and for a bar-loaded case

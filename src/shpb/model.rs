@@ -13,7 +13,8 @@ use crate::limits;
 use crate::mesh::HexMesh;
 use crate::mpm::stability::{nodal_spring_step, with_grid};
 use crate::mpm::{
-    Contact, ContactPoints, Grid, Particles, PenaltyLaw, RigidPlane, Solver, Unstable,
+    Contact, ContactPoints, Grid, ImpedanceDrive, Particles, PenaltyLaw, RigidPlane, Solver,
+    Unstable,
 };
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
@@ -164,8 +165,11 @@ fn penalty_safety(safety: AutoOr<f64>, points: ContactPoints) -> f64 {
 pub struct ShpbModel {
     /// The solver with specimen, grid, material and the two rigid planes.
     pub solver: Solver,
-    /// Initial cross-section area `A0 = V0 / l0`, m².
+    /// Initial cross-section area `A0 = V0 / l0` of the whole specimen, m².
     pub area0: f64,
+    /// Copies of the modelled part in the whole specimen (1, or 2 and 4 with
+    /// `specimen.symmetry`): forces and energies of the part times this are the whole's.
+    pub copies: f64,
     /// Initial specimen height `l0`, m.
     pub height0: f64,
     /// Time-step limits.
@@ -279,7 +283,9 @@ impl ShpbModel {
         case.check_consistency()?;
         let material = built_material(case)?;
         let density = material.density();
-        let particles = Particles::from_mesh(mesh, material.as_ref())
+        let symmetry = case.specimen.symmetry;
+        let mesh = crate::mesh::symmetric_part(mesh, symmetry)?;
+        let particles = Particles::from_mesh(&mesh, material.as_ref())
             .map_err(|(element, source)| ModelError::Domain { element, source })?;
         let [lo, hi] = particles.corner_bounds();
         let (volume0, height0) = specimen_size(&particles);
@@ -332,11 +338,14 @@ impl ShpbModel {
         let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
         let planes = shpb_planes(lo.y, hi.y, velocity);
         let n = particles.len();
-        let mut solver = Solver::new(particles, Grid::new(spacing, limits), material, dt);
+        let mut grid = Grid::new(spacing, limits);
+        grid.set_mirror(symmetry.mirror_axes());
+        let mut solver = Solver::new(particles, grid, material, dt);
         let mut contact = Contact::new(planes, law, points, size, n);
+        let copies = symmetry.copies();
         if let Some(bars) = &bars {
-            contact.set_drive(INCIDENT, bars.drive(true, 0.0));
-            contact.set_drive(TRANSMISSION, bars.drive(false, 0.0));
+            contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
+            contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
         }
         solver.contact = Some(contact);
         // Only a step the springs were left out of can exceed the springs' bound.
@@ -346,7 +355,8 @@ impl ShpbModel {
         let warnings = warnings.collect();
         Ok(ShpbModel {
             solver,
-            area0: volume0 / height0,
+            area0: copies * volume0 / height0,
+            copies,
             height0,
             stable_dt,
             n_steps,
@@ -391,11 +401,14 @@ impl ShpbModel {
             return s.step();
         };
         if let Some(drive) = contact.drive_mut(INCIDENT) {
-            drive.load = bars.incident_load(t);
+            drive.load = bars.incident_load(t) / self.copies;
         }
         s.step()?;
-        let drives =
-            s.contact.as_ref().and_then(|c| Some((*c.drive(INCIDENT)?, *c.drive(TRANSMISSION)?)));
+        let whole = |d: &ImpedanceDrive| share(*d, self.copies);
+        let drives = s
+            .contact
+            .as_ref()
+            .and_then(|c| Some((whole(c.drive(INCIDENT)?), whole(c.drive(TRANSMISSION)?))));
         if let Some((incident, transmitted)) = drives {
             bars.observe(s.time, dt, &incident, &transmitted);
         }
@@ -433,18 +446,19 @@ impl ShpbModel {
         let height = contact.map_or(self.height0, |c| {
             c.origin(INCIDENT, s.time).y - c.origin(TRANSMISSION, s.time).y
         });
+        let whole = self.copies;
         HistoryRow {
             time_s: s.time,
-            f_i_N: normal_force(INCIDENT),
-            f_t_N: normal_force(TRANSMISSION),
+            f_i_N: whole * normal_force(INCIDENT),
+            f_t_N: whole * normal_force(TRANSMISSION),
             f_a_N: -self.area0 * sv / v, // Eq. 14, compression positive
             displacement_m: self.height0 - height,
             height_m: height,
-            kinetic_energy_J: p.kinetic_energy(),
+            kinetic_energy_J: whole * p.kinetic_energy(),
             max_radius_m: s.corners().map_or_else(|| max_radius(p), placed_max_radius),
-            elastic_energy_J: elastic,
-            plastic_dissipation_J: plastic,
-            contact_energy_J: contact.map_or(0.0, Contact::penalty_energy),
+            elastic_energy_J: whole * elastic,
+            plastic_dissipation_J: whole * plastic,
+            contact_energy_J: whole * contact.map_or(0.0, Contact::penalty_energy),
             mean_temperature_K: p.mean_temperature(),
             max_temperature_K: p.state.iter().map(|s| s.temperature).fold(f64::NAN, f64::max),
             bars: self.bars.as_ref().map(|b| b.now),
@@ -559,6 +573,17 @@ fn check_cost(end_time: f64, dt: f64, points: usize) -> Result<(), ModelError> {
         });
     }
     Ok(())
+}
+
+/// `drive` with its load, impedance and force times `factor`: the same motion of the plane
+/// under `factor` times the contact force (a part of a symmetric model, or the whole again).
+fn share(drive: ImpedanceDrive, factor: f64) -> ImpedanceDrive {
+    ImpedanceDrive {
+        load: drive.load * factor,
+        impedance: drive.impedance * factor,
+        force: drive.force * factor,
+        ..drive
+    }
 }
 
 /// s_t: the plane y = y_min, normal +y, fixed; s_i: y = y_max at t = 0, normal −y, moving at

@@ -24,11 +24,13 @@ mod mesh_gmsh;
 mod contact_law;
 mod mpm_core;
 
-// The SHPB model: case files and `run`, compression against independent answers, `bench`.
+// The SHPB model: case files and `run`, compression against independent answers, symmetric
+// models against the whole, `bench`.
 mod bench_cli;
 mod case_file;
 mod fe_referee;
 mod shpb_compression;
+mod shpb_symmetry;
 mod virtual_shpb;
 
 // Figures: force plots aligned at contact, the deformed specimen as a picture, `render`, the

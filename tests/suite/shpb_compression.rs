@@ -92,7 +92,7 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
         let k = (m.solver.time / 0.5e-6).round();
         if (m.solver.time - k * 0.5e-6).abs() < 0.5 * m.solver.dt {
             let p = &m.solver.particles;
-            let volume: f64 = (0..p.len()).map(|i| p.volume(i)).sum();
+            let volume: f64 = m.copies * (0..p.len()).map(|i| p.volume(i)).sum::<f64>();
             samples.push((m.record(), mean_f(m), volume));
         }
     })
@@ -177,6 +177,20 @@ fn face_and_corner_contact_give_f_i_equal_to_sigma_times_area() {
         assert!(d.equilibrium < 0.01, "{points:?}: f_i and f_t differ by {}", d.equilibrium);
         assert!(d.lateral < 0.05, "{points:?}: lateral stretch deviates {}", d.lateral);
     }
+}
+
+#[test]
+fn a_quarter_model_follows_the_homogeneous_solution_as_the_whole_does() {
+    // The same check as above on a quarter of B1 (specimen.symmetry = "quarter"): the forces
+    // are the whole specimen's (4 × the quarter's), f_a with the whole A0.
+    let mut case = small_case(0.0, 70e-6);
+    case.contact.points = ContactPoints::Faces;
+    case.specimen.symmetry = shpb_study::mesh::Symmetry::Quarter;
+    let d = deviations_from_homogeneous(&case).0;
+    assert!(d.f_a < 0.01, "f_a deviates {}", d.f_a);
+    assert!(d.f_i_area < 0.01, "f_i deviates from σA by {}", d.f_i_area);
+    assert!(d.equilibrium < 0.01, "f_i and f_t differ by {}", d.equilibrium);
+    assert!(d.lateral < 0.05, "lateral stretch deviates {}", d.lateral);
 }
 
 /// The paper's hardening with a Johnson–Cook rate factor (C = 0.1 above 1 1/s) and

@@ -1,0 +1,191 @@
+//! Mirror symmetry of the specimen about planes through its axis: the part of a mesh on the
+//! positive side of x = 0 (a half) or of x = 0 and z = 0 (a quarter). The grid's mirror planes
+//! ([`crate::mpm::Grid::set_mirror`]) complete the part to the whole specimen, so a quarter
+//! model computes the whole model's motion with a quarter of its material points.
+
+use super::{HexMesh, MeshError};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+use std::collections::HashSet;
+
+/// Which mirror planes through the loading axis y the model uses (case key
+/// `specimen.symmetry`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Symmetry {
+    /// The whole specimen (the paper's model).
+    #[default]
+    None,
+    /// The half x ≥ 0, mirrored at the plane x = 0.
+    Half,
+    /// The quarter x ≥ 0, z ≥ 0, mirrored at the planes x = 0 and z = 0.
+    Quarter,
+}
+
+impl Symmetry {
+    /// True for the default, [`Symmetry::None`].
+    pub fn is_none(&self) -> bool {
+        *self == Symmetry::None
+    }
+
+    /// The case file's word for it: `none`, `half` or `quarter`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Symmetry::None => "none",
+            Symmetry::Half => "half",
+            Symmetry::Quarter => "quarter",
+        }
+    }
+
+    /// How many copies of the modelled part make the whole specimen: 1, 2 or 4.
+    pub fn copies(self) -> f64 {
+        match self {
+            Symmetry::None => 1.0,
+            Symmetry::Half => 2.0,
+            Symmetry::Quarter => 4.0,
+        }
+    }
+
+    /// The axes whose plane through the origin is a mirror plane (x, y, z).
+    pub fn mirror_axes(self) -> [bool; 3] {
+        match self {
+            Symmetry::None => [false; 3],
+            Symmetry::Half => [true, false, false],
+            Symmetry::Quarter => [true, false, true],
+        }
+    }
+}
+
+impl std::str::FromStr for Symmetry {
+    type Err = String;
+
+    /// Parse `"none"`, `"half"` or `"quarter"`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let all = [Symmetry::None, Symmetry::Half, Symmetry::Quarter];
+        let found = all.into_iter().find(|k| k.name() == s);
+        found.ok_or_else(|| format!("unknown symmetry `{s}`: expected none, half or quarter"))
+    }
+}
+
+/// Position tolerance of the symmetry checks, relative to the mesh's size.
+const RELATIVE_TOLERANCE: f64 = 1e-9;
+
+/// The elements of `mesh` on the positive side of every mirror plane of `symmetry`, with the
+/// nodes within round-off of a plane put on it; the mesh itself for [`Symmetry::None`].
+///
+/// Errors unless the mesh is mirror-symmetric about each plane (every element centroid has
+/// its mirror image) and no element crosses a plane (the planes must be element faces, e.g. an
+/// even `n` of the O-grid presets).
+pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<Cow<'_, HexMesh>, MeshError> {
+    let axes = symmetry.mirror_axes();
+    let Some((lo, hi)) = mesh.bounding_box().filter(|_| axes.contains(&true)) else {
+        return Ok(Cow::Borrowed(mesh));
+    };
+    let tol = RELATIVE_TOLERANCE * (hi - lo).max();
+    let centroids: Vec<Vector3<f64>> =
+        (0..mesh.cells.len()).map(|i| mesh.corners(i).iter().sum::<Vector3<f64>>() / 8.0).collect();
+    let mut kept = Vec::new();
+    for d in (0..3).filter(|&d| axes[d]) {
+        check_mirror_images(&centroids, d, tol)?;
+    }
+    for (element, c) in centroids.iter().enumerate() {
+        let crossing = (0..3).find(|&d| axes[d] && crosses(mesh, element, c[d], d, tol));
+        if let Some(d) = crossing {
+            return Err(MeshError::AcrossMirrorPlane { element, plane: PLANES[d] });
+        }
+        if (0..3).all(|d| !axes[d] || c[d] > 0.0) {
+            kept.push(mesh.cells[element]);
+        }
+    }
+    Ok(Cow::Owned(compacted(mesh, kept, axes, tol)))
+}
+
+/// The names of the planes x = 0, y = 0, z = 0.
+const PLANES: [&str; 3] = ["x = 0", "y = 0", "z = 0"];
+
+/// Whether element `element` (centroid coordinate `c` on axis `d`) has corners on both sides
+/// of the plane x_d = 0, or its centroid on it.
+fn crosses(mesh: &HexMesh, element: usize, c: f64, d: usize, tol: f64) -> bool {
+    let side = c.signum();
+    c.abs() <= tol || mesh.corners(element).iter().any(|x| x[d] * side < -tol)
+}
+
+/// Check that every centroid has its mirror image about the plane x_d = 0 (within `tol`).
+fn check_mirror_images(centroids: &[Vector3<f64>], d: usize, tol: f64) -> Result<(), MeshError> {
+    let key = |x: &Vector3<f64>| x.map(|v| (v / tol).round() as i64);
+    let keys: HashSet<Vector3<i64>> = centroids.iter().map(key).collect();
+    let near = |k: Vector3<i64>| {
+        (0..27).any(|n| {
+            let shift = Vector3::new(n / 9 - 1, (n / 3) % 3 - 1, n % 3 - 1);
+            keys.contains(&(k + shift))
+        })
+    };
+    let missing = centroids.iter().position(|c| {
+        let mut image = *c;
+        image[d] = -image[d];
+        !near(key(&image))
+    });
+    match missing {
+        Some(element) => Err(MeshError::NotMirrorSymmetric { element, plane: PLANES[d] }),
+        None => Ok(()),
+    }
+}
+
+/// The mesh of the `cells` kept, with only their nodes, and node coordinates within `tol` of a
+/// mirror plane set on it.
+fn compacted(mesh: &HexMesh, cells: Vec<[usize; 8]>, axes: [bool; 3], tol: f64) -> HexMesh {
+    let mut index = vec![usize::MAX; mesh.nodes.len()];
+    let mut nodes = Vec::new();
+    let cells = cells
+        .into_iter()
+        .map(|cell| {
+            cell.map(|n| {
+                if index[n] == usize::MAX {
+                    index[n] = nodes.len();
+                    let snapped =
+                        |d: usize, v: f64| if axes[d] && v.abs() <= tol { 0.0 } else { v };
+                    nodes.push(Vector3::from_fn(|d, _| snapped(d, mesh.nodes[n][d])));
+                }
+                index[n]
+            })
+        })
+        .collect();
+    HexMesh { nodes, cells }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{cylinder, CylinderDivisions};
+
+    fn divisions(n: usize) -> CylinderDivisions {
+        CylinderDivisions { n, m: 2, layers: 3 }
+    }
+
+    #[test]
+    fn a_quarter_of_an_even_o_grid_holds_a_quarter_of_the_volume_on_the_planes() {
+        let mesh = cylinder(4e-3, 4e-3, divisions(6)).expect("mesh");
+        for (symmetry, copies) in [(Symmetry::Half, 2), (Symmetry::Quarter, 4)] {
+            let part = symmetric_part(&mesh, symmetry).expect("symmetric");
+            assert_eq!(part.cells.len() * copies, mesh.cells.len());
+            let ratio = part.volume() * symmetry.copies() / mesh.volume();
+            assert!((ratio - 1.0).abs() < 1e-12, "{symmetry:?}: volume ratio {ratio}");
+            let (lo, _) = part.bounding_box().expect("nodes");
+            assert_eq!(lo.x, 0.0);
+            assert!(symmetry == Symmetry::Half || lo.z == 0.0, "{lo}");
+        }
+    }
+
+    #[test]
+    fn an_element_row_across_the_axis_or_an_off_centre_mesh_is_refused() {
+        let odd = cylinder(4e-3, 4e-3, divisions(5)).expect("mesh");
+        let err = symmetric_part(&odd, Symmetry::Quarter).expect_err("odd n crosses x = 0");
+        assert!(matches!(err, MeshError::AcrossMirrorPlane { .. }), "{err}");
+        let mut shifted = cylinder(4e-3, 4e-3, divisions(6)).expect("mesh");
+        shifted.nodes.iter_mut().for_each(|x| x.z += 1e-4);
+        let err = symmetric_part(&shifted, Symmetry::Quarter).expect_err("off centre");
+        assert!(matches!(err, MeshError::NotMirrorSymmetric { plane: "z = 0", .. }), "{err}");
+        assert_eq!(*symmetric_part(&shifted, Symmetry::None).expect("whole"), shifted);
+    }
+}
