@@ -162,7 +162,7 @@ impl Grid {
     }
 
     /// The cell of point `x`, which must lie inside the fitted block.
-    #[inline]
+    #[inline(always)]
     pub fn cell(&self, x: &Vector3<f64>) -> Cell {
         let mut base = [0usize; 3];
         let mut frac = [0.0; 3];
@@ -180,7 +180,7 @@ impl Grid {
     }
 
     /// The trilinear stencil of a point in `cell` (of this fit of the block).
-    #[inline]
+    #[inline(always)]
     pub fn cell_stencil(&self, cell: &Cell) -> Stencil {
         let w = cell.frac.map(|f| [1.0 - f, f]);
         let [_, ny, nz] = self.dims;

@@ -146,7 +146,7 @@ impl CornerBox {
 
     /// Write the corners `x + F (X_a − X_p)` of a point at `x` with deformation `def_grad` and
     /// corner `offsets` into `corners`, and take them into the box.
-    #[inline]
+    #[inline(always)]
     pub fn place(
         &mut self,
         corners: &mut [Vector3<f64>; 8],

@@ -203,14 +203,21 @@ impl Solver {
         let chunk_len = p.len().div_ceil(chunks).max(1);
         self.buffers.resize_with(p.len().div_ceil(chunk_len), Vec::new);
         self.corner_cells.resize(p.len(), [Cell::default(); 8]);
-        let grid = &self.grid;
+        let (grid, v3) = (&self.grid, has_x86_64_v3());
         let cells = self.corner_cells.par_chunks_mut(chunk_len);
         let corners = self.corners.par_chunks(chunk_len);
         let chunks = self.buffers.par_iter_mut().zip(cells).zip(corners).enumerate();
         chunks.for_each(|(c, ((buf, cells), corners))| {
             grid.reset_buffer(buf);
             for (k, (cells, corners)) in cells.iter_mut().zip(corners).enumerate() {
-                scatter_point(p, c * chunk_len + k, grid, corners, cells, buf);
+                let i = c * chunk_len + k;
+                #[cfg(target_arch = "x86_64")]
+                if v3 {
+                    // SAFETY: the processor has the features of x86-64-v3 (has_x86_64_v3).
+                    unsafe { scatter_point_v3(p, i, grid, corners, cells, buf) };
+                    continue;
+                }
+                scatter_point(p, i, grid, corners, cells, buf);
             }
         });
         self.grid.reduce(&self.buffers);
@@ -223,37 +230,44 @@ impl Solver {
     /// step's contact and particle-to-grid. Public so that tests can drive it with a
     /// prescribed nodal field; [`Solver::step`] calls it.
     pub fn grid_to_particle(&mut self) {
-        let (grid, dt) = (&self.grid, self.dt);
+        let (grid, dt, v3) = (&self.grid, self.dt, has_x86_64_v3());
         let p = &mut self.particles;
         // The cells the particle-to-grid of this step found (the points have not moved since);
         // without one (a test driving this alone) the cells are found here.
         let cached = std::mem::take(&mut self.cells_current).then_some(&self.corner_cells[..]);
         self.corners.resize(p.len(), [Vector3::zeros(); 8]);
-        let bounds =
-            p.x.par_iter_mut()
-                .zip(p.v.par_iter_mut())
-                .zip(p.def_grad.par_iter_mut())
-                .zip(p.delta_def_grad.par_iter_mut())
-                .zip(p.domain.par_iter())
-                .zip(self.corners.par_iter_mut())
-                .enumerate()
-                .fold(
-                    || CornerBox::EMPTY,
-                    |mut bounds, (i, (((((x, v), f), df), dom), corners))| {
-                        let found;
-                        let cells = match cached {
-                            Some(cells) => &cells[i],
-                            None => {
-                                found = dom.offsets.map(|d| grid.cell(&(*x + *f * d)));
-                                &found
-                            }
-                        };
-                        gather_point(grid, dom, cells, dt, (x, v, f, df));
-                        bounds.place(corners, x, f, &dom.offsets);
-                        bounds
-                    },
-                )
-                .reduce(|| CornerBox::EMPTY, CornerBox::merge);
+        let bounds = p
+            .x
+            .par_iter_mut()
+            .zip(p.v.par_iter_mut())
+            .zip(p.def_grad.par_iter_mut())
+            .zip(p.delta_def_grad.par_iter_mut())
+            .zip(p.domain.par_iter())
+            .zip(self.corners.par_iter_mut())
+            .enumerate()
+            .fold(
+                || CornerBox::EMPTY,
+                |mut bounds, (i, (((((x, v), f), df), dom), corners))| {
+                    let found;
+                    let cells = match cached {
+                        Some(cells) => &cells[i],
+                        None => {
+                            found = dom.offsets.map(|d| grid.cell(&(*x + *f * d)));
+                            &found
+                        }
+                    };
+                    let point = (x, v, f, df);
+                    #[cfg(target_arch = "x86_64")]
+                    if v3 {
+                        // SAFETY: the processor has the features of x86-64-v3.
+                        unsafe { move_point_v3(grid, dom, cells, dt, point, corners, &mut bounds) };
+                        return bounds;
+                    }
+                    move_point(grid, dom, cells, dt, point, corners, &mut bounds);
+                    bounds
+                },
+            )
+            .reduce(|| CornerBox::EMPTY, CornerBox::merge);
         self.corner_box = bounds.bounds();
         self.corners_current = true;
     }
@@ -332,16 +346,88 @@ fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matri
     tau * f_inv_t * v0
 }
 
+/// Whether this processor has the instructions of x86-64-v3 (AVX2, FMA, BMI1/2, LZCNT, MOVBE;
+/// Intel since 2013, AMD since 2015), for which the transfer kernels have a second version
+/// (`*_v3`). Rust never contracts `a * b + c` into a fused multiply-add on its own, so both
+/// versions give the same bits; the wider registers only do the same operations faster.
+fn has_x86_64_v3() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::is_x86_feature_detected as has;
+        has!("avx2")
+            && has!("fma")
+            && has!("bmi1")
+            && has!("bmi2")
+            && has!("lzcnt")
+            && has!("movbe")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// `$v3`: the function `$f` compiled for x86-64-v3 ([`has_x86_64_v3`]); unsafe to call on a
+/// processor without those instructions.
+macro_rules! x86_64_v3 {
+    ($v3:ident = $f:ident($($arg:ident: $ty:ty),*)) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,movbe,popcnt")]
+        #[doc = concat!("[`", stringify!($f), "`] for x86-64-v3 (see [`has_x86_64_v3`]).")]
+        unsafe fn $v3($($arg: $ty),*) {
+            $f($($arg),*)
+        }
+    };
+}
+
+x86_64_v3!(scatter_point_v3 = scatter_point(
+    p: &Particles,
+    i: usize,
+    grid: &Grid,
+    corners: &[Vector3<f64>; 8],
+    cells: &mut [Cell; 8],
+    buf: &mut [Node]
+));
+
+x86_64_v3!(move_point_v3 = move_point(
+    grid: &Grid,
+    dom: &CpdiDomain,
+    cells: &[Cell; 8],
+    dt: f64,
+    point: PointMotion<'_>,
+    corners: &mut [Vector3<f64>; 8],
+    bounds: &mut CornerBox
+));
+
+/// A point's position, velocity, deformation gradient and its increment, as the
+/// grid-to-particle updates them.
+type PointMotion<'a> =
+    (&'a mut Vector3<f64>, &'a mut Vector3<f64>, &'a mut Matrix3<f64>, &'a mut Matrix3<f64>);
+
+/// Move one point ([`gather_point`]) and place its corners into `corners` and `bounds`.
+#[inline(always)]
+fn move_point(
+    grid: &Grid,
+    dom: &CpdiDomain,
+    cells: &[Cell; 8],
+    dt: f64,
+    point: PointMotion<'_>,
+    corners: &mut [Vector3<f64>; 8],
+    bounds: &mut CornerBox,
+) {
+    let (x, v, f, df) = point;
+    gather_point(grid, dom, cells, dt, (x, v, f, df));
+    bounds.place(corners, x, f, &dom.offsets);
+}
+
 /// Move one point with the grid solution at its domain's corners in `cells`: `x += v^{t+1/2}
 /// Δt`, `v += a Δt`, `F ← F + Ḟ Δt` with `Ḟ = Σ_a v_a ⊗ g_a0`, and `ΔF = F^{t+1} (F^t)⁻¹`
 /// (Eq. 5, 6).
-#[inline]
+#[inline(always)]
 fn gather_point(
     grid: &Grid,
     dom: &CpdiDomain,
     cells: &[Cell; 8],
     dt: f64,
-    (x, v, f, df): (&mut Vector3<f64>, &mut Vector3<f64>, &mut Matrix3<f64>, &mut Matrix3<f64>),
+    (x, v, f, df): PointMotion<'_>,
 ) {
     let mut v_half = Vector3::zeros();
     let mut acc = Vector3::zeros();
@@ -370,7 +456,7 @@ fn gather_point(
 
 /// Scatter point `i`'s mass, momentum and force to the nodes of its 8 `corners` (Eq. 7),
 /// keeping the corners' `cells` for the grid-to-particle.
-#[inline]
+#[inline(always)]
 fn scatter_point(
     p: &Particles,
     i: usize,
