@@ -149,6 +149,13 @@ fn ready_studies_expand_to_the_papers_cases() {
     let mu: Vec<f64> = friction.iter().map(|c| c.case.contact.friction).collect();
     assert_eq!(mu, [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35]);
     assert!(friction.iter().all(|c| c.case.specimen.mesh == "B5" && c.case.grid.preset == "G4"));
+    let fast = expanded("friction-fast.toml");
+    let fast_mu: Vec<f64> = fast.iter().map(|c| c.case.contact.friction).collect();
+    assert_eq!(fast_mu, mu);
+    let quarter = shpb_study::mesh::Symmetry::Quarter;
+    assert!(fast
+        .iter()
+        .all(|c| c.case.specimen.mesh == "B5" && c.case.specimen.symmetry == quarter));
     let meshes = expanded("mesh-convergence.toml");
     let names: Vec<&str> = meshes.iter().map(|c| c.case.specimen.mesh.as_str()).collect();
     assert_eq!(names, ["B0", "B1", "B2", "B3", "B4", "B5", "B6"]);
