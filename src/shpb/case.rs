@@ -108,7 +108,7 @@ pub struct SpecimenSpec {
     /// Mirror planes through the axis: `"none"` (the whole specimen, the paper's model),
     /// `"half"` (x ≥ 0, mirrored at x = 0) or `"quarter"` (x ≥ 0, z ≥ 0, mirrored at x = 0 and
     /// z = 0): the same motion with a half or a quarter of the points; forces and energies
-    /// are reported for the whole specimen, snapshots hold the modelled part.
+    /// are reported for the whole specimen, snapshots show it (the part and its mirror images).
     #[serde(skip_serializing_if = "Symmetry::is_none")]
     pub symmetry: Symmetry,
 }

@@ -10,7 +10,7 @@ use super::bars::{BarLoading, IncidentWave};
 use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::HistoryRow;
 use crate::limits;
-use crate::mesh::HexMesh;
+use crate::mesh::{HexMesh, Symmetry};
 use crate::mpm::stability::{nodal_spring_step, with_grid};
 use crate::mpm::{
     Contact, ContactPoints, Grid, ImpedanceDrive, Particles, PenaltyLaw, RigidPlane, Solver,
@@ -167,9 +167,9 @@ pub struct ShpbModel {
     pub solver: Solver,
     /// Initial cross-section area `A0 = V0 / l0` of the whole specimen, m².
     pub area0: f64,
-    /// Copies of the modelled part in the whole specimen (1, or 2 and 4 with
-    /// `specimen.symmetry`): forces and energies of the part times this are the whole's.
-    pub copies: f64,
+    /// The mirror planes of the model (`specimen.symmetry`): forces and energies of the
+    /// modelled part times [`Symmetry::copies`] are the whole specimen's.
+    pub symmetry: Symmetry,
     /// Initial specimen height `l0`, m.
     pub height0: f64,
     /// Time-step limits.
@@ -356,7 +356,7 @@ impl ShpbModel {
         Ok(ShpbModel {
             solver,
             area0: copies * volume0 / height0,
-            copies,
+            symmetry,
             height0,
             stable_dt,
             n_steps,
@@ -401,10 +401,10 @@ impl ShpbModel {
             return s.step();
         };
         if let Some(drive) = contact.drive_mut(INCIDENT) {
-            drive.load = bars.incident_load(t) / self.copies;
+            drive.load = bars.incident_load(t) / self.symmetry.copies();
         }
         s.step()?;
-        let whole = |d: &ImpedanceDrive| share(*d, self.copies);
+        let whole = |d: &ImpedanceDrive| share(*d, self.symmetry.copies());
         let drives = s
             .contact
             .as_ref()
@@ -446,7 +446,7 @@ impl ShpbModel {
         let height = contact.map_or(self.height0, |c| {
             c.origin(INCIDENT, s.time).y - c.origin(TRANSMISSION, s.time).y
         });
-        let whole = self.copies;
+        let whole = self.symmetry.copies();
         HistoryRow {
             time_s: s.time,
             f_i_N: whole * normal_force(INCIDENT),

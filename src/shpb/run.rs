@@ -16,6 +16,7 @@ use super::summary::{
 };
 use super::{Case, ModelError};
 use crate::material::von_mises;
+use crate::mesh::Symmetry;
 use crate::output::plot::plot_panels;
 use crate::output::vtu::{write_pvd, write_vtu, DataArray, VtuFormat, VtuPiece};
 use crate::output::{atomic_write, csv};
@@ -250,8 +251,54 @@ pub fn picture_title(case: &Case) -> String {
     format!("{}: {mesh} on {grid}, μ = {}, contact on {points}", case.name, case.contact.friction)
 }
 
-/// The specimen now: each particle domain as a hexahedron with its deformed corners.
+/// The specimen now: each particle domain as a hexahedron with its deformed corners; for a
+/// symmetric model the modelled part with its mirror images, the whole specimen.
 pub fn snapshot(m: &ShpbModel) -> VtuPiece {
+    with_mirror_images(part_snapshot(m), m.symmetry)
+}
+
+/// `part` with its mirror images about the planes of `symmetry` appended, one copy per
+/// combination of planes: points, vectors and tensors mirrored (scalars kept), and each
+/// copy mirrored by an odd number of planes with its corners in the order that keeps the
+/// hexahedra right-handed.
+fn with_mirror_images(part: VtuPiece, symmetry: Symmetry) -> VtuPiece {
+    let axes = symmetry.mirror_axes();
+    let mut whole = part.clone();
+    for planes in (1..8usize).filter(|r| (0..3).all(|d| r >> d & 1 == 0 || axes[d])) {
+        let sign: [f64; 3] = std::array::from_fn(|d| if planes >> d & 1 == 1 { -1.0 } else { 1.0 });
+        let offset = whole.points.len();
+        whole.points.extend(part.points.iter().map(|x| std::array::from_fn(|d| sign[d] * x[d])));
+        // ξ → −ξ: corners 0↔1, 2↔3, 4↔5, 6↔7 (VTK_HEXAHEDRON) after an odd number of planes.
+        let order = if planes.count_ones() % 2 == 1 {
+            [1, 0, 3, 2, 5, 4, 7, 6]
+        } else {
+            [0, 1, 2, 3, 4, 5, 6, 7]
+        };
+        whole.cells.extend(part.cells.iter().map(|c| order.map(|a| c[a] + offset)));
+        for (array, image) in whole.cell_data.iter_mut().zip(&part.cell_data) {
+            array.values.extend(mirrored(image, &sign));
+        }
+        for (array, image) in whole.point_data.iter_mut().zip(&part.point_data) {
+            array.values.extend(mirrored(image, &sign));
+        }
+    }
+    whole
+}
+
+/// The values of `array` mirrored by `sign` (±1 per axis): vector components times their
+/// axis' sign, tensor components times both, scalars as they are.
+fn mirrored<'a>(array: &'a DataArray, sign: &'a [f64; 3]) -> impl Iterator<Item = f64> + 'a {
+    let components = array.components;
+    array.values.iter().enumerate().map(move |(k, v)| match components {
+        3 => v * sign[k % 3],
+        9 => v * sign[k % 9 / 3] * sign[k % 3],
+        _ => *v,
+    })
+}
+
+/// The modelled material points now: each particle domain as a hexahedron with its deformed
+/// corners.
+fn part_snapshot(m: &ShpbModel) -> VtuPiece {
     let p = &m.solver.particles;
     let n = p.len();
     let mut points = Vec::with_capacity(8 * n);

@@ -92,7 +92,7 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
         let k = (m.solver.time / 0.5e-6).round();
         if (m.solver.time - k * 0.5e-6).abs() < 0.5 * m.solver.dt {
             let p = &m.solver.particles;
-            let volume: f64 = m.copies * (0..p.len()).map(|i| p.volume(i)).sum::<f64>();
+            let volume: f64 = m.symmetry.copies() * (0..p.len()).map(|i| p.volume(i)).sum::<f64>();
             samples.push((m.record(), mean_f(m), volume));
         }
     })
