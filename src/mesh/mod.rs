@@ -7,7 +7,7 @@ pub mod hex;
 pub mod symmetry;
 
 pub use cylinder::{cylinder, CylinderDivisions, SpecimenPreset};
-pub use symmetry::{symmetric_part, Symmetry};
+pub use symmetry::{symmetric_part, MeshPart, Symmetry};
 
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};

@@ -71,16 +71,32 @@ impl std::str::FromStr for Symmetry {
 /// Position tolerance of the symmetry checks, relative to the mesh's size.
 const RELATIVE_TOLERANCE: f64 = 1e-9;
 
+/// The modelled part of a mesh ([`symmetric_part`]).
+#[derive(Clone, Debug)]
+pub struct MeshPart<'a> {
+    /// The part's elements and nodes.
+    pub mesh: Cow<'a, HexMesh>,
+    /// For each element of the part, its index in the whole mesh (`None`: the whole mesh).
+    pub whole_elements: Option<Vec<usize>>,
+}
+
+impl MeshPart<'_> {
+    /// The index in the whole mesh of the part's element `element`.
+    pub fn whole_element(&self, element: usize) -> usize {
+        self.whole_elements.as_ref().and_then(|w| w.get(element).copied()).unwrap_or(element)
+    }
+}
+
 /// The elements of `mesh` on the positive side of every mirror plane of `symmetry`, with the
 /// nodes within round-off of a plane put on it; the mesh itself for [`Symmetry::None`].
 ///
 /// Errors unless the mesh is mirror-symmetric about each plane (every element centroid has
 /// its mirror image) and no element crosses a plane (the planes must be element faces, e.g. an
 /// even `n` of the O-grid presets).
-pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<Cow<'_, HexMesh>, MeshError> {
+pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<MeshPart<'_>, MeshError> {
     let axes = symmetry.mirror_axes();
     let Some((lo, hi)) = mesh.bounding_box().filter(|_| axes.contains(&true)) else {
-        return Ok(Cow::Borrowed(mesh));
+        return Ok(MeshPart { mesh: Cow::Borrowed(mesh), whole_elements: None });
     };
     let tol = RELATIVE_TOLERANCE * (hi - lo).max();
     let centroids: Vec<Vector3<f64>> =
@@ -95,10 +111,12 @@ pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<Cow<'_, HexM
             return Err(MeshError::AcrossMirrorPlane { element, plane: PLANES[d] });
         }
         if (0..3).all(|d| !axes[d] || c[d] > 0.0) {
-            kept.push(mesh.cells[element]);
+            kept.push(element);
         }
     }
-    Ok(Cow::Owned(compacted(mesh, kept, axes, tol)))
+    let cells = kept.iter().map(|&e| mesh.cells[e]).collect();
+    let part = compacted(mesh, cells, axes, tol);
+    Ok(MeshPart { mesh: Cow::Owned(part), whole_elements: Some(kept) })
 }
 
 /// The names of the planes x = 0, y = 0, z = 0.
@@ -167,13 +185,19 @@ mod tests {
     fn a_quarter_of_an_even_o_grid_holds_a_quarter_of_the_volume_on_the_planes() {
         let mesh = cylinder(4e-3, 4e-3, divisions(6)).expect("mesh");
         for (symmetry, copies) in [(Symmetry::Half, 2), (Symmetry::Quarter, 4)] {
-            let part = symmetric_part(&mesh, symmetry).expect("symmetric");
+            let cut = symmetric_part(&mesh, symmetry).expect("symmetric");
+            let part = &cut.mesh;
             assert_eq!(part.cells.len() * copies, mesh.cells.len());
             let ratio = part.volume() * symmetry.copies() / mesh.volume();
             assert!((ratio - 1.0).abs() < 1e-12, "{symmetry:?}: volume ratio {ratio}");
             let (lo, _) = part.bounding_box().expect("nodes");
             assert_eq!(lo.x, 0.0);
             assert!(symmetry == Symmetry::Half || lo.z == 0.0, "{lo}");
+            for i in 0..part.cells.len() {
+                let (here, there) = (part.corners(i), mesh.corners(cut.whole_element(i)));
+                let moved = (0..8).map(|a| (here[a] - there[a]).norm()).fold(0.0, f64::max);
+                assert!(moved < 1e-15, "element {i}: corners moved by {moved} m");
+            }
         }
     }
 
@@ -186,6 +210,6 @@ mod tests {
         shifted.nodes.iter_mut().for_each(|x| x.z += 1e-4);
         let err = symmetric_part(&shifted, Symmetry::Quarter).expect_err("off centre");
         assert!(matches!(err, MeshError::NotMirrorSymmetric { plane: "z = 0", .. }), "{err}");
-        assert_eq!(*symmetric_part(&shifted, Symmetry::None).expect("whole"), shifted);
+        assert_eq!(*symmetric_part(&shifted, Symmetry::None).expect("whole").mesh, shifted);
     }
 }

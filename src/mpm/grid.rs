@@ -127,7 +127,8 @@ impl Grid {
         Vector3::from_fn(|d, _| lattice[d] as f64 * self.spacing[d])
     }
 
-    /// Refit the active block to cover the box `[min, max]` and zero all nodes.
+    /// Refit the active block to cover the box `[min, max]` (and, with mirror planes, the
+    /// images of the nodes beyond them) and zero all nodes.
     pub fn fit(&mut self, min: Vector3<f64>, max: Vector3<f64>) -> Result<(), OutsideGrid> {
         for p in [min, max] {
             let inside = (0..3).all(|d| p[d] >= self.limits[0][d] && p[d] <= self.limits[1][d]);
@@ -261,9 +262,10 @@ impl Grid {
         std::array::from_fn(|d| self.lo[d] + ijk[d] as i64)
     }
 
-    /// For a node beyond a mirror plane: its image's index and the signs (±1 per axis) that
-    /// mirror a vector onto it; `None` for a node on the body's side of every plane.
-    fn mirror_image(&self, index: usize) -> Option<(usize, Vector3<f64>)> {
+    /// For a node beyond a mirror plane ([`Grid::set_mirror`]): its image's index and the
+    /// signs (±1 per axis) that mirror a vector onto it; `None` for a node on the body's side
+    /// of every plane.
+    pub fn mirror_image(&self, index: usize) -> Option<(usize, Vector3<f64>)> {
         let lattice = self.lattice(index);
         let beyond = |d: usize| self.mirror[d] && lattice[d] < 0;
         if !(0..3).any(beyond) {
@@ -275,6 +277,55 @@ impl Grid {
             let image = if beyond(d) { -lattice[d] } else { lattice[d] };
             (image - self.lo[d]) as usize
         });
+        debug_assert!(
+            (0..3).all(|d| local[d] < self.dims[d]),
+            "image outside the block: fit after set_mirror"
+        );
         Some(((local[0] * ny + local[1]) * nz + local[2], flip))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirror_planes_add_the_images_of_the_whole_body_to_the_nodes_and_mirror_them_back() {
+        // Unit spacing, mirror planes x = 0 and z = 0, the block over lattice -1..2 per axis.
+        let mut grid =
+            Grid::new(Vector3::repeat(1.0), [Vector3::repeat(-9.0), Vector3::repeat(9.0)]);
+        grid.set_mirror([true, false, true]);
+        grid.fit(Vector3::new(-0.5, 0.0, -0.5), Vector3::new(1.5, 1.0, 1.5)).expect("inside");
+        let at = |l: [f64; 3]| {
+            let x = Vector3::from(l);
+            (0..grid.nodes.len()).find(|&i| grid.node_position(i) == x).expect("node in block")
+        };
+        let node = |m: f64, p: [f64; 3], f: [f64; 3]| Node {
+            mass: m,
+            momentum: Vector3::from(p),
+            force: Vector3::from(f),
+        };
+        let (ghost, image) = (at([-1.0, 0.0, -1.0]), at([1.0, 0.0, 1.0]));
+        let (plane_ghost, plane) = (at([0.0, 0.0, -1.0]), at([0.0, 0.0, 1.0]));
+        grid.nodes[ghost] = node(1.0, [1.0, 2.0, 3.0], [4.0, 5.0, 6.0]);
+        grid.nodes[image] = node(2.0, [10.0, 20.0, 30.0], [40.0, 50.0, 60.0]);
+        grid.nodes[plane_ghost] = node(0.5, [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]);
+        grid.nodes[plane] = node(3.0, [7.0, 8.0, 9.0], [1.0, 1.0, 1.0]);
+        grid.compute_solution(0.1);
+        // The whole body's sums by hand: the image gains the ghost's values mirrored in x and
+        // z; the node on x = 0 gains its z-image's and loses its x-components (its x-mirror
+        // image's cancel them); the nodes beyond the planes are their images mirrored.
+        let expected = [
+            (image, node(3.0, [9.0, 22.0, 27.0], [36.0, 55.0, 54.0])),
+            (ghost, node(3.0, [-9.0, 22.0, -27.0], [-36.0, 55.0, -54.0])),
+            (plane, node(3.5, [0.0, 9.0, 8.0], [0.0, 3.0, -1.0])),
+            (plane_ghost, node(3.5, [0.0, 9.0, -8.0], [0.0, 3.0, 1.0])),
+        ];
+        for (i, want) in expected {
+            assert_eq!(grid.nodes[i], want, "node at {}", grid.node_position(i));
+            let a = want.force / want.mass;
+            assert_eq!(grid.motion[i].acceleration, a);
+            assert_eq!(grid.motion[i].velocity, want.momentum / want.mass + a * 0.1);
+        }
     }
 }

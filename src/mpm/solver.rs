@@ -211,7 +211,6 @@ impl Solver {
             grid.reset_buffer(buf);
             for (k, (cells, corners)) in cells.iter_mut().zip(corners).enumerate() {
                 let i = c * chunk_len + k;
-                #[cfg(target_arch = "x86_64")]
                 if v3 {
                     // SAFETY: the processor has the features of x86-64-v3 (has_x86_64_v3).
                     unsafe { scatter_point_v3(p, i, grid, corners, cells, buf) };
@@ -257,7 +256,6 @@ impl Solver {
                         }
                     };
                     let point = (x, v, f, df);
-                    #[cfg(target_arch = "x86_64")]
                     if v3 {
                         // SAFETY: the processor has the features of x86-64-v3.
                         unsafe { move_point_v3(grid, dom, cells, dt, point, corners, &mut bounds) };
@@ -346,16 +344,18 @@ fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matri
     tau * f_inv_t * v0
 }
 
-/// Whether this processor has the instructions of x86-64-v3 (AVX2, FMA, BMI1/2, LZCNT, MOVBE;
-/// Intel since 2013, AMD since 2015), for which the transfer kernels have a second version
+/// Whether this processor has the instructions of x86-64-v3 (AVX2, FMA, BMI1/2, LZCNT, MOVBE:
+/// Intel Haswell of 2013 and AMD Excavator of 2015 on, not Atom-class chips), for which the transfer kernels have a second version
 /// (`*_v3`). Rust never contracts `a * b + c` into a fused multiply-add on its own, so both
 /// versions give the same bits; the wider registers only do the same operations faster.
 fn has_x86_64_v3() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::is_x86_feature_detected as has;
-        has!("avx2")
+        has!("avx")
+            && has!("avx2")
             && has!("fma")
+            && has!("popcnt")
             && has!("bmi1")
             && has!("bmi2")
             && has!("lzcnt")
@@ -369,8 +369,11 @@ fn has_x86_64_v3() -> bool {
 /// processor without those instructions.
 macro_rules! x86_64_v3 {
     ($v3:ident = $f:ident($($arg:ident: $ty:ty),*)) => {
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,movbe,popcnt")]
+        // (Elsewhere a plain copy, which has_x86_64_v3 never picks.)
+        #[cfg_attr(
+            target_arch = "x86_64",
+            target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,movbe,popcnt")
+        )]
         #[doc = concat!("[`", stringify!($f), "`] for x86-64-v3 (see [`has_x86_64_v3`]).")]
         unsafe fn $v3($($arg: $ty),*) {
             $f($($arg),*)

@@ -126,6 +126,15 @@ pub fn spring_step_now(
             rows[node][1] += kappa * psi * s_c;
         }
     }
+    // With mirror planes, a spring's image acts on the images of the nodes it reaches beyond
+    // a plane (whose masses are their images', Grid::set_mirror).
+    for ghost in 0..rows.len() {
+        if let Some((image, _)) = grid.mirror_image(ghost) {
+            let row = rows[ghost];
+            rows[image][0] += row[0];
+            rows[image][1] += row[1];
+        }
+    }
     // Each bound is the largest of its rows; the smaller bound holds.
     let (mut plain, mut symmetric) = (0.0_f64, 0.0_f64);
     for (node, row) in grid.nodes.iter().zip(rows.iter()).filter(|(n, _)| n.mass > 0.0) {

@@ -284,10 +284,15 @@ impl ShpbModel {
         let material = built_material(case)?;
         let density = material.density();
         let symmetry = case.specimen.symmetry;
-        let mesh = crate::mesh::symmetric_part(mesh, symmetry)?;
-        let particles = Particles::from_mesh(&mesh, material.as_ref())
-            .map_err(|(element, source)| ModelError::Domain { element, source })?;
+        let part = crate::mesh::symmetric_part(mesh, symmetry)?;
+        let particles =
+            Particles::from_mesh(&part.mesh, material.as_ref()).map_err(|(element, source)| {
+                ModelError::Domain { element: part.whole_element(element), source }
+            })?;
         let [lo, hi] = particles.corner_bounds();
+        // The whole specimen's box: the part's mirrored at the planes.
+        let axes = symmetry.mirror_axes();
+        let whole_lo = Vector3::from_fn(|d, _| if axes[d] { -hi[d] } else { lo[d] });
         let (volume0, height0) = specimen_size(&particles);
         let size = (volume0 / particles.len() as f64).cbrt();
         let spacing = Vector3::from(case.grid_spacing()?);
@@ -298,7 +303,7 @@ impl ShpbModel {
         let grid_limit = spacing.min() / (modulus / density).sqrt();
         let auto_penalty = case.contact.penalty.value().is_none();
         let stiff = case.contact.penalty.value().unwrap_or(modulus * size);
-        check_size(&case.grid_spacing()?, lo, hi, stiff, modulus * size, case)?;
+        check_size(&case.grid_spacing()?, whole_lo, hi, stiff, modulus * size, case)?;
         let springs = {
             let mut grid = Grid::new(spacing, limits);
             let planes = shpb_planes(lo.y, hi.y, 0.0);
@@ -466,8 +471,9 @@ impl ShpbModel {
     }
 }
 
-/// The specimen's initial volume `V0` (m³) and height `l0` (m) from its material points: the
-/// volume of the domains and the extent of their corners along y (`A0 = V0 / l0`).
+/// The initial volume `V0` (m³) and height `l0` (m) of `particles` (the modelled part with
+/// `specimen.symmetry`): the volume of the domains and the extent of their corners along y
+/// (`A0 = V0 / l0`).
 pub fn specimen_size(particles: &Particles) -> (f64, f64) {
     let [lo, hi] = particles.corner_bounds();
     let volume0: f64 = particles.domain.iter().map(|d| d.volume).sum();

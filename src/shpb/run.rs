@@ -262,6 +262,9 @@ pub fn snapshot(m: &ShpbModel) -> VtuPiece {
 /// copy mirrored by an odd number of planes with its corners in the order that keeps the
 /// hexahedra right-handed.
 fn with_mirror_images(part: VtuPiece, symmetry: Symmetry) -> VtuPiece {
+    if symmetry.is_none() {
+        return part;
+    }
     let axes = symmetry.mirror_axes();
     let mut whole = part.clone();
     for planes in (1..8usize).filter(|r| (0..3).all(|d| r >> d & 1 == 0 || axes[d])) {

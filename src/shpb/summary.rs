@@ -122,7 +122,7 @@ pub struct RunSummary {
     pub status: RunStatus,
     /// Why the run failed, if it did.
     pub error: Option<String>,
-    /// Number of material points.
+    /// Number of material points computed (of the modelled part with `specimen.symmetry`).
     pub n_particles: usize,
     /// Number of CPDI vertices (8 per particle).
     pub n_cpdi_vertices: usize,

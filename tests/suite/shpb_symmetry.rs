@@ -59,7 +59,7 @@ fn assert_same(whole: &[Vec<f64>], part: &[Vec<f64>], what: &str) {
     let worst = deviations(whole, part).into_iter().map(|(_, d)| d).fold(0.0, f64::max);
     eprintln!("{what}: worst column deviation {worst:e} of its range");
     for (k, d) in deviations(whole, part) {
-        // Measured 3e-13 (round-off of the sums' different order).
+        // Measured 2e-12 to 2e-11 (round-off of the sums' different order).
         assert!(d < 1e-9, "{what}: history column {k} deviates by {d:e} of its range");
     }
 }
@@ -156,4 +156,12 @@ fn a_mesh_without_faces_on_the_planes_or_off_the_axis_is_refused_by_name() {
     mesh.nodes.iter_mut().for_each(|x| x.x += 2e-4);
     let err = ShpbModel::new(&case(Symmetry::Half, 1e-6), &mesh).err().expect("off the axis");
     assert!(err.to_string().contains("not mirror-symmetric about the plane x = 0"), "{err}");
+    // The grid is checked against the whole specimen: G0's 2.5 mm cells exceed the quarter's
+    // 2 mm radius, not the 4 mm diameter.
+    let mut coarse = case(Symmetry::Quarter, 1e-6);
+    (coarse.specimen.mesh, coarse.grid.preset) = ("B5".into(), "G0".into());
+    let mesh = specimen_mesh("B5", 4e-3, 4e-3).expect("mesh");
+    if let Err(e) = ShpbModel::new(&coarse, &mesh) {
+        panic!("a quarter of B5 on G0: {e}");
+    }
 }
