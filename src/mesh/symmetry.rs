@@ -101,10 +101,12 @@ pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<MeshPart<'_>
     let tol = RELATIVE_TOLERANCE * (hi - lo).max();
     let centroids: Vec<Vector3<f64>> =
         (0..mesh.cells.len()).map(|i| mesh.corners(i).iter().sum::<Vector3<f64>>() / 8.0).collect();
-    let mut kept = Vec::new();
+    let key = |x: &Vector3<f64>| x.map(|v| (v / tol).round() as i64);
+    let keys: HashSet<Vector3<i64>> = centroids.iter().map(key).collect();
     for d in (0..3).filter(|&d| axes[d]) {
-        check_mirror_images(&centroids, d, tol)?;
+        check_mirror_images(&centroids, &keys, key, d)?;
     }
+    let mut kept = Vec::new();
     for (element, c) in centroids.iter().enumerate() {
         let crossing = (0..3).find(|&d| axes[d] && crosses(mesh, element, c[d], d, tol));
         if let Some(d) = crossing {
@@ -129,10 +131,14 @@ fn crosses(mesh: &HexMesh, element: usize, c: f64, d: usize, tol: f64) -> bool {
     c.abs() <= tol || mesh.corners(element).iter().any(|x| x[d] * side < -tol)
 }
 
-/// Check that every centroid has its mirror image about the plane x_d = 0 (within `tol`).
-fn check_mirror_images(centroids: &[Vector3<f64>], d: usize, tol: f64) -> Result<(), MeshError> {
-    let key = |x: &Vector3<f64>| x.map(|v| (v / tol).round() as i64);
-    let keys: HashSet<Vector3<i64>> = centroids.iter().map(key).collect();
+/// Check that every centroid has its mirror image about the plane x_d = 0 among the `keys` of
+/// all centroids (positions rounded by `key`, found within one rounding step).
+fn check_mirror_images(
+    centroids: &[Vector3<f64>],
+    keys: &HashSet<Vector3<i64>>,
+    key: impl Fn(&Vector3<f64>) -> Vector3<i64>,
+    d: usize,
+) -> Result<(), MeshError> {
     let near = |k: Vector3<i64>| {
         (0..27).any(|n| {
             let shift = Vector3::new(n / 9 - 1, (n / 3) % 3 - 1, n % 3 - 1);

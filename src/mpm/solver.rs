@@ -345,8 +345,8 @@ fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matri
 }
 
 /// Whether this processor has the instructions of x86-64-v3 (AVX2, FMA, BMI1/2, LZCNT, MOVBE:
-/// Intel Haswell of 2013 and AMD Excavator of 2015 on, not Atom-class chips), for which the transfer kernels have a second version
-/// (`*_v3`). Rust never contracts `a * b + c` into a fused multiply-add on its own, so both
+/// Intel Haswell of 2013 and AMD Excavator of 2015 on, not Atom-class chips), for which the
+/// transfer kernels have a second version (`*_v3`). Rust never contracts `a * b + c` into a fused multiply-add on its own, so both
 /// versions give the same bits; the wider registers only do the same operations faster.
 fn has_x86_64_v3() -> bool {
     #[cfg(target_arch = "x86_64")]

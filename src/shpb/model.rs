@@ -344,7 +344,7 @@ impl ShpbModel {
         let planes = shpb_planes(lo.y, hi.y, velocity);
         let n = particles.len();
         let mut grid = Grid::new(spacing, limits);
-        grid.set_mirror(symmetry.mirror_axes());
+        grid.set_mirror(axes);
         let mut solver = Solver::new(particles, grid, material, dt);
         let mut contact = Contact::new(planes, law, points, size, n);
         let copies = symmetry.copies();
