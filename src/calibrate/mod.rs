@@ -12,7 +12,7 @@ pub use curve::{
     Curve, CurveKind, MIN_TEST_POINTS, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
 };
 pub use fit::{calibrate, calibrate_observed, fit_from, start_estimate, FitOptions, FitResult};
-pub use model_fit::{fit_model, ModelFit, ModelFitError, ModelFitOptions};
+pub use model_fit::{fit_campaign, fit_model, ModelFit, ModelFitError, ModelFitOptions};
 pub use objective::{ModelEvaluation, Objective, Param, MAX_FIT_PARAMETERS};
 pub use stats::Uncertainty;
 

@@ -126,6 +126,23 @@ impl Param {
         }
     }
 
+    /// The case-file range of the parameter's key (docs/limits.md).
+    pub fn range(self) -> &'static crate::limits::Range {
+        use crate::limits;
+        match self {
+            Self::YieldStress => &limits::YIELD_STRESS,
+            Self::SaturationStress => &limits::SATURATION_STRESS,
+            Self::LinearHardening => &limits::LINEAR_HARDENING,
+            Self::HardeningExponent => &limits::HARDENING_EXPONENT,
+            Self::PowerLawModulus => &limits::POWER_LAW_MODULUS,
+            Self::PowerLawExponent => &limits::POWER_LAW_EXPONENT,
+            Self::RateSensitivity => &limits::RATE_SENSITIVITY,
+            Self::CowperSymondsRate => &limits::COWPER_SYMONDS_RATE,
+            Self::CowperSymondsExponent => &limits::COWPER_SYMONDS_EXPONENT,
+            Self::ThermalSofteningExponent => &limits::THERMAL_SOFTENING_EXPONENT,
+        }
+    }
+
     /// The parameter's value in `material`.
     pub fn get(self, material: &MaterialParams) -> f64 {
         match self {
@@ -365,6 +382,14 @@ impl<'a> Objective<'a> {
             .collect();
         Ok((cost, gradient))
     }
+}
+
+/// The stress of `material`'s law at the strains of `curve` (Pa), driven as the curve was
+/// measured ([`Curve::loading`]): the model of one curve without derivatives.
+pub fn curve_stress(material: &MaterialParams, curve: &Curve) -> Result<Vec<f64>, CalibrateError> {
+    let law = material.principal_law()?;
+    let points = uniaxial_curve(&law, &curve.strains_eng(), &curve.loading(material)?)?;
+    Ok(points.iter().map(|point| stress_of(curve.kind, point)).collect())
 }
 
 /// The stress measure of `point` that matches a curve of `kind`.

@@ -51,9 +51,39 @@ use super::{bad, failed, read, CliResult};
 /// inside --window, each signal divided by its peak |value| there; objective ½ mean(r²).
 /// --align onset shifts the model so that the first time its first signal reaches 5 % of its
 /// peak coincides with the target's (the moment of contact; a rule, not a fitted parameter).
-/// Parameters: y0, y_inf, h, eta in log space (p = start·exp(u)), friction additively
-/// (μ = μ0 + 0.1 u; it may start at 0, μ < 0 counts as a failed run). Start: the case's values
-/// (or --material's), or the curve fit of --start-from CURVE.csv for the hardening.
+/// Residuals are weighted by each record's noise (estimated from the samples before each
+/// signal's onset, at least 1e-4 of its peak), so a fit that explains its records leaves RMS
+/// residuals near 1 × the noise; above 3 × for any record the fit ends with a verdict naming the
+/// record, the signal and the worst time window, and exit code 1 (the outputs are written).
+/// Parameters: any of the case's laws (y0, y_inf, h, eta, B, n, C, D, p, m) and friction, each
+/// inside the range of its case-file key (docs/limits.md; friction in [0, 2]): the optimiser
+/// never evaluates outside it, and a parameter that ends on a bound is reported as such, with
+/// no standard error. Coordinates p = p0 + s·u with s the start value (0.1 for friction).
+/// Start: the case's values (or --material's), or the curve fit of --start-from CURVE.csv.
+///
+/// Campaign (--campaign CAMPAIGN.toml, TOML or YAML, paths relative to it): several shots and
+/// homogeneous tests in one objective, the law and friction shared.
+///   [fit]
+///   parameters = ["y0", "y_inf", "h", "eta", "C", "friction"]   (--fit overrides)
+///   signal = "gauges"              or "f_i,f_a" [default: every signal column]
+///   friction_per_shot = false      true: each shot its own friction
+///   [[shot]]                       one per shot (at most 64)
+///   name = "v12"                   [default: the case file's stem]
+///   case = "shot-12ms.toml"        rig, striker, specimen, temperature, law, contact
+///   target = "shot-12ms.csv"       the record, as --model reads one
+///   window = [0.0, 400e-6]         s [default: the whole record]
+///   weight = 1.0                   > 0
+///   time_offset = true             fit a trigger delay (within ±50 µs, reported in s)
+///   noise = 2e-6                   the record's noise, in its unit [default: estimated]
+///   align = "onset"                as --align [default: none]
+///   [[curve]]                      a quasi-static or other homogeneous test (at most 64)
+///   file = "quasi-static.csv"      as a curve fit reads a FILE
+///   strain_rate = 1e-3             1/s (or the file's own column)
+///   temperature = 293.15           K [default: the file's column, or the law's]
+///   kind = "true"                  or "engineering";  from_strain = 0.0
+///   weight = 1.0;  noise = 5e6     Pa [default: estimated]
+/// The shots must agree on [material] (but initial_temperature) and [contact]. Outputs as for
+/// --model, with per shot shots/<name>/fit.csv and fit.png and per curve curves/<name>/.
 /// Minimisation (--method): Gauss–Newton steps of the current Jacobian (default), or argmin's
 /// L-BFGS preconditioned by the Gauss–Newton Hessian at the start; both with argmin's
 /// backtracking Armijo line search. A run that goes unstable is reported with its parameters
@@ -61,9 +91,10 @@ use super::{bad, failed, read, CliResult};
 /// run's noise level ε (the start run repeated with another thread count, in
 /// DIR/evals/noise/), 2√ε forward, ε^(1/3) central, at least 1e-6.
 /// Outputs in DIR: fit.toml ([material] and [contact] for a case file), uncertainty.toml
-/// (standard errors and correlations, Gauss–Newton), iterations.csv (iteration, parameters,
-/// objective, gradient_norm, evaluations, runs, wall_s), fit.csv (time_s and per signal the
-/// target, the model at the start and at the fit), fit.png.
+/// (standard errors, at_bound, correlations and the pairs not separable, Gauss–Newton),
+/// iterations.csv (iteration, parameters, objective, gradient_norm, evaluations, runs, wall_s),
+/// fit.csv (time_s and per signal the target, the model at the start and at the fit), fit.png,
+/// report.html (parameters, residual against noise per record, figures).
 ///
 /// Examples:
 ///   shpb-study calibrate studies/experiment.csv
@@ -75,6 +106,7 @@ use super::{bad, failed, read, CliResult};
 ///       --fit y0,y_inf,h,eta,friction --window 2e-6,80e-6 -j 2 -o results/model-fit
 ///   shpb-study calibrate --model bar-case.toml lab/signals.csv --signal gauges \
 ///       --fit y_inf,h,friction --window 290e-6,340e-6 --align onset -o results/gauge-fit
+///   shpb-study calibrate --campaign studies/campaign/campaign.toml -o results/campaign
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
@@ -90,12 +122,13 @@ pub struct Args {
     /// from --from-strain; no `@RATE`), from the `initial_temperature_K` of its rows if the
     /// table has that column (else the base's); a test needs at least 3 fitted points. With
     /// --model: the one TARGET.csv.
-    #[arg(required = true, value_name = "CURVE.csv[@RATE[@T]]")]
+    #[arg(required_unless_present = "campaign", value_name = "CURVE.csv[@RATE[@T]]")]
     curves: Vec<String>,
     /// Parameters to fit, comma separated, from y0, y_inf, h, eta (Eq. 10), B, n (Johnson–Cook
     /// hardening), C (Johnson–Cook rate), D, p (Cowper–Symonds), m (thermal softening); the
     /// rest from the base [default: every parameter of the base material's laws]. With
-    /// --model: from y0, y_inf, h, eta and friction [default: y0,y_inf,h,eta].
+    /// --model or --campaign: any of these and friction [default: y0,y_inf,h,eta, or the
+    /// campaign's [fit] parameters].
     #[arg(long)]
     fit: Option<String>,
     /// Which measures the curve is in (and which pair of analyze's columns to use).
@@ -128,6 +161,12 @@ struct MaterialTable {
 pub fn run(args: &Args) -> CliResult {
     if let Some(case) = &args.model.model {
         return run_model(case, args);
+    }
+    if let Some(campaign) = &args.model.campaign {
+        return run_campaign(campaign, args);
+    }
+    if let Some(flag) = args.model.model_only_option() {
+        return Err(bad(format!("{flag} needs --model CASE.toml or --campaign CAMPAIGN.toml")));
     }
     let (curves, options) = load(args)?;
     super::output_dir(&args.output)?;
@@ -187,6 +226,25 @@ fn run_model(case: &Path, args: &Args) -> CliResult {
         curve: CurveArgs { kind, from_strain: args.from_strain },
     };
     super::calibrate_model::run(case, &common, &args.model)
+}
+
+/// The campaign fit (`--campaign CAMPAIGN.toml`): no FILE arguments, and none of the options
+/// of a one-target fit (the campaign file gives them per shot).
+fn run_campaign(campaign: &Path, args: &Args) -> CliResult {
+    if !args.curves.is_empty() {
+        return Err(bad(format!(
+            "--campaign takes its records from {}; remove the FILE arguments ({})",
+            campaign.display(),
+            args.curves.join(", ")
+        )));
+    }
+    if let Some(flag) = args.model.one_shot_option() {
+        return Err(bad(format!(
+            "{flag} applies to --model; a campaign gives it per shot in {}",
+            campaign.display()
+        )));
+    }
+    super::calibrate_model::run_campaign(campaign, args.fit.as_deref(), &args.output, &args.model)
 }
 
 /// The parameters a model fit fits unless `--fit` says otherwise.

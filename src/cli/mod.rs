@@ -7,6 +7,7 @@ mod calibrate;
 mod calibrate_model;
 mod curve;
 mod fe_reference;
+mod fit_outputs;
 mod gather;
 mod mesh;
 mod render;
@@ -59,7 +60,7 @@ enum Command {
     /// Pochhammer–Chree dispersion correction); a folder or glob of records is a test campaign.
     Analyze(analyze::Args),
     // The help text is the doc comment of `calibrate::Args`.
-    Calibrate(calibrate::Args),
+    Calibrate(Box<calibrate::Args>),
     /// Build a specimen mesh (presets B0–B6 of Table 2) or read a Gmsh .msh file and report its
     /// material points, CPDI vertices, volume and bounding box; `-o mesh.vtu` writes it.
     ///

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use shpb_study::calibrate::model_fit::params::ModelParam;
+use shpb_study::calibrate::model_fit::params::{ModelParam, Unknown};
 use shpb_study::calibrate::model_fit::target::{Signal, Target};
 use shpb_study::calibrate::{calibrate, fit_model, Curve, CurveKind, FitOptions};
 use shpb_study::calibrate::{ModelFit, ModelFitOptions, Param};
@@ -89,16 +89,17 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 const HARDENING: [ModelParam; 4] = [
-    ModelParam::Hardening(Param::YieldStress),
-    ModelParam::Hardening(Param::SaturationStress),
-    ModelParam::Hardening(Param::LinearHardening),
-    ModelParam::Hardening(Param::HardeningExponent),
+    ModelParam::Law(Param::YieldStress),
+    ModelParam::Law(Param::SaturationStress),
+    ModelParam::Law(Param::LinearHardening),
+    ModelParam::Law(Param::HardeningExponent),
 ];
 
 /// Every fitted parameter of `result` within 3 of its standard errors of `truth`'s value, and
 /// each standard error below `bound(parameter)` of the value.
 fn assert_within_errors(result: &ModelFit, truth: &Case, bound: impl Fn(ModelParam) -> f64) {
-    for (k, p) in result.params.iter().enumerate() {
+    for (k, unknown) in result.coordinates.unknowns().iter().enumerate() {
+        let Unknown::Shared(p) = unknown else { continue };
         let (value, exact) = (result.values[k], p.get(truth));
         let se = result.uncertainty.std_errors[k].unwrap();
         let z = (value - exact) / se;
@@ -147,8 +148,8 @@ fn at_mu_0_25_the_model_fit_recovers_what_the_curve_fit_of_the_analysed_curve_mi
     let mut start = truth.clone();
     start.material = by_curve;
     let target = target(&history, &[Signal::IncidentForce], 0.0);
-    let params = fitted.map(ModelParam::Hardening);
-    let by_model = fit(&start, target, &params, &dir).case.material;
+    let params = fitted.map(ModelParam::Law);
+    let by_model = fit(&start, target, &params, &dir).case().material.clone();
     let err_y_inf = by_model.saturation_stress / table1.saturation_stress - 1.0;
     let err_h = by_model.linear_hardening / table1.linear_hardening - 1.0;
     println!("curve fit misses y_inf by {miss_y_inf:+.4}, h by {miss_h:+.4}");
@@ -185,8 +186,8 @@ fn gauge_start() -> Case {
 }
 
 const GAUGE_FIT: [ModelParam; 3] = [
-    ModelParam::Hardening(Param::SaturationStress),
-    ModelParam::Hardening(Param::LinearHardening),
+    ModelParam::Law(Param::SaturationStress),
+    ModelParam::Law(Param::LinearHardening),
     ModelParam::Friction,
 ];
 
@@ -263,7 +264,7 @@ fn cli_fits_gauge_records_shifted_in_time_with_align_onset_noise_free() {
 }
 
 /// A fake simulation: f_i = f_t = f_a = 1e4 N · (y_inf / 1e9 Pa)² · t / T, 21 rows; a run with
-/// y_inf above 1.5e9 Pa fails ("unstable"), like an MPM run that blows up.
+/// y_inf above 1.2e9 Pa fails ("unstable"), like an MPM run that blows up.
 struct Quadratic {
     calls: AtomicUsize,
 }
@@ -282,7 +283,7 @@ impl CaseRunner for Quadratic {
         });
         std::fs::write(dir.join("history.csv"), csv::rows_text(&HISTORY_COLUMNS, rows)).unwrap();
         let mut summary = RunSummary::failed(case, "unstable: the fake blew up", 0.0);
-        if y <= 1.5 {
+        if y <= 1.2 {
             (summary.status, summary.error) = (RunStatus::Ok, None);
         }
         (summary.history_rows, summary.time_reached_s) = (21, end);
@@ -300,19 +301,19 @@ fn a_failed_run_halves_the_line_search_step_is_reported_and_a_repeated_fit_runs_
     let force: Vec<f64> = (0..=20).map(|k| 1e4 * k as f64 / 20.0).collect();
     let target = Target { time, signals: vec![(Signal::IncidentForce, force)] };
     let options = ModelFitOptions {
-        fit: vec![ModelParam::Hardening(Param::SaturationStress)],
+        fit: vec![ModelParam::Law(Param::SaturationStress)],
         ..Default::default()
     };
     let runner = Quadratic { calls: AtomicUsize::new(0) };
     let evals = dir.join("evals");
     let first = fit_model(&case, target.clone(), &options, &evals, &runner, &|_| {}).unwrap();
-    // In u = ln(y_inf / 0.5e9) the residual is (e^{2u}/4 − 1)·t/T: the Gauss–Newton step from
-    // 0 is 1.5, to y_inf = 0.5e9 e^{1.5} = 2.24e9 (fails); half of it, 0.75, is accepted. (The
-    // forward difference with its step h = 1e-6 (a noise-free runner) errs by about 2h.)
+    // In u = y_inf / 0.5e9 − 1 the residual is ((1 + u)²/4 − 1)·t/T: the Gauss–Newton step
+    // from 0 is 0.75 / 0.5 = 1.5, to y_inf = 1.25e9 (fails); half of it, 0.75, is accepted.
+    // (The forward difference with its step h = 1e-6 (a noise-free runner) errs by about h.)
     assert_eq!(first.failed.len(), 1, "{:?}", first.failed);
-    assert!(rel(first.failed[0].values[0], 0.5e9 * 1.5_f64.exp()) < 1e-5);
+    assert!(rel(first.failed[0].values[0], 1.25e9) < 1e-5);
     assert!(first.failed[0].reason.contains("the fake blew up"));
-    assert!(rel(first.iterations[1].values[0], 0.5e9 * 0.75_f64.exp()) < 1e-5);
+    assert!(rel(first.iterations[1].values[0], 0.875e9) < 1e-5);
     assert_eq!(first.fd.1, 1e-6);
     assert!(rel(first.values[0], 1e9) < 1e-8, "{}", first.values[0]);
     let calls = runner.calls.load(Ordering::SeqCst);
@@ -397,7 +398,8 @@ fn cli_recovers_hardening_noise_free_writes_its_outputs_and_a_second_call_runs_n
     let folders = case_folders(&out.join("evals"));
     let (code, again) = shpb_study(&args);
     assert_eq!(code, 0, "{again}");
-    assert!(again.contains(" 0 runs"), "{again}");
+    assert!(again.contains(" 0 simulated"), "{again}");
+    assert!(again.contains("reused"), "{again}");
     assert_eq!(case_folders(&out.join("evals")), folders);
 }
 
@@ -461,19 +463,7 @@ fn bad_model_fit_input_exits_2_and_says_why_before_anything_runs() {
             model(&[], &write("zero.csv", "time_s,f_i_N\n0,0\n1e-6,0\n2e-6,0\n3e-6,0\n4e-6,0\n")),
             "zero everywhere",
         ),
-        (
-            model(&["--fit", "h"], &target)
-                .into_iter()
-                .map(|a| {
-                    if a == case {
-                        write("h0.toml", "[material]\nlinear_hardening = 0.0\n")
-                    } else {
-                        a
-                    }
-                })
-                .collect(),
-            "material.linear_hardening = 0e0: must be > 0",
-        ),
+        (model(&["--fit", "y0,C"], &target), "`C` (rate_sensitivity) is not a parameter"),
         (vec!["calibrate".into(), target.clone(), "--signal".into(), "f_i".into()], "--model"),
         (
             vec!["calibrate".into(), target.clone(), "--fit".into(), "friction".into()],

@@ -50,6 +50,7 @@ mod signal_windows;
 
 // Calibration: parameter recovery from synthetic curves and `shpb-study calibrate`; through the
 // MPM model from the tool's own force histories (`calibrate --model`).
+mod calibrate_campaign;
 mod calibrate_cli;
 mod calibrate_fit;
 mod calibrate_model;

@@ -1,7 +1,9 @@
-//! Evaluations of the model: each parameter point is a case of the study engine (the base case
-//! with the parameters set, id [`case_id`]), run by [`run_cases`] into `<dir>/cases/<id>/`, so
-//! the points of one batch run in parallel and a point that has run before (in this process or
-//! an earlier, interrupted one) is read back instead of run again.
+//! Evaluations of the model: a parameter point is one case per shot (the shot's case with the
+//! parameters set, id [`case_id`]), run by [`run_cases`] into `<dir>/cases/<id>/`, so the runs
+//! of one batch of points run in parallel, a case shared by several points (a trigger delay or
+//! another shot's friction changes no run) runs once, and a case that has run before (in this
+//! process or an earlier, interrupted one) is read back instead of run again. The curves of a
+//! campaign are driven in-process at every point.
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -10,16 +12,18 @@ use std::rc::Rc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use crate::shpb::{Case, Progress, RunSummary};
+use crate::study::store::CaseState;
 use crate::study::{case_id, record, run_cases, run_one, CaseRunner, RunOptions, StudyCase};
 
-use super::params::Coordinates;
-use super::target::{Comparison, ModelCurves, RunSignals};
+use super::campaign::{curve_models, Campaign, Prepared};
+use super::params::{Coordinates, ModelParam, Unknown};
+use super::target::{ModelCurves, RunSignals};
 use super::ModelFitError;
 
-/// How far a model fit is, as told to its observer after every finished evaluation.
+/// How far a model fit is, as told to its observer after every finished run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FitProgress {
-    /// Evaluations asked for so far (a repeated point counts once).
+    /// Runs asked for so far (a case asked for twice counts once).
     pub evaluations: usize,
     /// Of those, finished (run now or read back).
     pub done: usize,
@@ -29,21 +33,23 @@ pub struct FitProgress {
     pub best_objective: f64,
 }
 
-/// The result of one evaluation.
+/// The result of evaluating one parameter point.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Outcome {
-    /// The run reached its end time.
+    /// Every shot's run reached its end time and every curve was driven.
     Ok(Evaluated),
-    /// The run failed (unstable) or the point is outside the model (e.g. μ < 0): why.
+    /// A run failed (unstable), the point is outside the model, or a curve's driver failed: why.
     Failed(String),
 }
 
 /// A successful evaluation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluated {
-    /// The model on the target's time base.
-    pub model: ModelCurves,
-    /// Scaled residuals inside the window.
+    /// Per shot, the model on the record's time base.
+    pub shots: Vec<ModelCurves>,
+    /// Per curve, the model stress at its strains, Pa.
+    pub curves: Vec<Vec<f64>>,
+    /// Weighted residuals ([`super::campaign`]).
     pub residuals: Vec<f64>,
     /// Objective `½ mean(r²)`.
     pub cost: f64,
@@ -85,33 +91,38 @@ impl CaseRunner for Counting<'_> {
     }
 }
 
+/// A run's signals, or why there are none.
+type RunOutcome = Rc<Result<RunSignals, String>>;
+
 /// Runs and remembers the evaluations of one fit.
 pub struct Evaluator<'a> {
-    base: Case,
+    campaign: Campaign,
+    prepared: Prepared,
     coordinates: Coordinates,
-    comparison: Comparison,
     dir: PathBuf,
     runner: &'a dyn CaseRunner,
     jobs: Option<usize>,
     observe: &'a (dyn Fn(FitProgress) + Sync),
     tally: Tally,
-    cache: RefCell<HashMap<String, Rc<Outcome>>>,
+    runs: RefCell<HashMap<String, RunOutcome>>,
+    points: RefCell<HashMap<Vec<u64>, Rc<Outcome>>>,
+    reused: RefCell<Vec<String>>,
 }
 
 impl<'a> Evaluator<'a> {
-    /// Evaluations of `base` (its snapshots switched off) over `coordinates`, compared by
-    /// `comparison`, run by `runner` into `dir/cases/` with at most `jobs` at once.
+    /// Evaluations of `campaign` (its shots' snapshots switched off) over `coordinates`, run by
+    /// `runner` into `dir/cases/` with at most `jobs` at once.
     pub fn new(
-        base: &Case,
+        campaign: &Campaign,
+        prepared: Prepared,
         coordinates: Coordinates,
-        comparison: Comparison,
         dir: &Path,
         runner: &'a dyn CaseRunner,
         jobs: Option<usize>,
         observe: &'a (dyn Fn(FitProgress) + Sync),
     ) -> Self {
-        let mut base = base.clone();
-        base.output.snapshots = 0;
+        let mut campaign = campaign.clone();
+        campaign.shots.iter_mut().for_each(|s| s.case.output.snapshots = 0);
         let tally = Tally {
             evaluations: AtomicUsize::new(0),
             done: AtomicUsize::new(0),
@@ -119,15 +130,17 @@ impl<'a> Evaluator<'a> {
             best: AtomicU64::new(f64::INFINITY.to_bits()),
         };
         Self {
-            base,
+            campaign,
+            prepared,
             coordinates,
-            comparison,
             dir: dir.to_path_buf(),
             runner,
             jobs,
             observe,
             tally,
-            cache: RefCell::new(HashMap::new()),
+            runs: RefCell::new(HashMap::new()),
+            points: RefCell::new(HashMap::new()),
+            reused: RefCell::new(Vec::new()),
         }
     }
 
@@ -136,9 +149,14 @@ impl<'a> Evaluator<'a> {
         &self.coordinates
     }
 
-    /// The comparison with the target.
-    pub fn comparison(&self) -> &Comparison {
-        &self.comparison
+    /// The campaign fitted.
+    pub fn campaign(&self) -> &Campaign {
+        &self.campaign
+    }
+
+    /// The campaign prepared for residuals.
+    pub fn prepared(&self) -> &Prepared {
+        &self.prepared
     }
 
     /// The counters now.
@@ -146,126 +164,171 @@ impl<'a> Evaluator<'a> {
         self.tally.snapshot()
     }
 
-    /// The case of the point `u`.
-    pub fn case(&self, u: &[f64]) -> Case {
-        self.coordinates.case(&self.base, u)
+    /// The ids of the runs read back from earlier calls instead of run.
+    pub fn reused(&self) -> Vec<String> {
+        self.reused.borrow().clone()
     }
 
-    /// Evaluate the points `us` (coordinates): the points not seen before run in parallel as
-    /// one batch of study cases; the outcomes come back in the order of `us`. Errors are those
-    /// of the file system only; a failed run is an [`Outcome::Failed`].
+    /// The case of shot `shot` at the point `u`.
+    pub fn case(&self, shot: usize, u: &[f64]) -> Case {
+        self.coordinates.case(shot, &self.campaign.shots[shot].case, u)
+    }
+
+    /// Evaluate the points `us` (coordinates inside the box): the runs not seen before run in
+    /// parallel as one batch of study cases; the outcomes come back in the order of `us`.
+    /// Errors are those of the file system only; a failed run is an [`Outcome::Failed`].
     pub fn evaluate(&self, us: &[Vec<f64>]) -> Result<Vec<Rc<Outcome>>, ModelFitError> {
-        let mut ids = Vec::with_capacity(us.len());
         let mut pending: Vec<StudyCase> = Vec::new();
-        for u in us {
-            let case = self.case(u);
-            let id = case_id(&case);
-            let known = self.cache.borrow().contains_key(&id);
-            if !known && !pending.iter().any(|c| c.id == id) {
+        for u in us.iter().filter(|u| !self.points.borrow().contains_key(&key(u))) {
+            for shot in 0..self.campaign.shots.len() {
+                let case = self.case(shot, u);
+                let id = case_id(&case);
+                if self.runs.borrow().contains_key(&id) || pending.iter().any(|c| c.id == id) {
+                    continue;
+                }
                 self.tally.evaluations.fetch_add(1, Ordering::SeqCst);
                 match case.validate() {
-                    Ok(()) => pending.push(self.study_case(id.clone(), case)),
+                    Ok(()) => pending.push(self.study_case(id, case)),
                     Err(e) => {
-                        self.remember(&id, Outcome::Failed(format!("outside the model: {e}")))
+                        let why = format!("outside the model: {e}");
+                        self.runs.borrow_mut().insert(id, Rc::new(Err(why)));
                     }
                 }
             }
-            ids.push(id);
         }
         if !pending.is_empty() {
             self.run(&pending)?;
         }
-        let cache = self.cache.borrow();
-        Ok(ids.iter().map(|id| Rc::clone(&cache[id])).collect())
+        Ok(us.iter().map(|u| self.outcome(u)).collect())
     }
 
-    /// The study case of `case`: the fitted parameters are its swept values.
-    fn study_case(&self, id: String, case: Case) -> StudyCase {
-        let params = self
-            .coordinates
-            .params()
-            .iter()
-            .map(|p| (p.case_path(), serde_json::Value::from(p.get(&case))))
-            .collect();
-        StudyCase { id, case, params }
-    }
-
-    /// Run `pending` (finished folders are read back by the engine's skip-if-done) and
-    /// remember each outcome.
-    fn run(&self, pending: &[StudyCase]) -> Result<(), ModelFitError> {
-        let counting = Counting { inner: self.runner, tally: &self.tally, observe: self.observe };
-        let opts = RunOptions { jobs: self.jobs, force: false, progress: false };
-        let report = run_cases(pending, &self.dir, &counting, &opts)?;
-        self.tally.done.fetch_add(report.skipped, Ordering::SeqCst);
-        for c in pending {
-            let outcome = self.read(&record(&self.dir, c).dir);
-            self.remember(&c.id, outcome);
+    /// The outcome at `u` from the runs of its shots (all known by now), remembered.
+    fn outcome(&self, u: &[f64]) -> Rc<Outcome> {
+        if let Some(known) = self.points.borrow().get(&key(u)) {
+            return Rc::clone(known);
         }
-        (self.observe)(self.tally.snapshot());
-        Ok(())
-    }
-
-    /// The outcome stored in the finished run folder `dir`.
-    fn read(&self, dir: &Path) -> Outcome {
-        let summary = match RunSummary::read(dir) {
-            Ok(s) => s,
-            Err(e) => return Outcome::Failed(e.to_string()),
-        };
-        if !summary.is_ok() {
-            return Outcome::Failed(summary.error.unwrap_or_else(|| "the run failed".into()));
-        }
-        let signals = self.comparison.target().signal_list();
-        let model = RunSignals::read(dir, &signals).and_then(|run| self.comparison.model(&run));
-        match model {
-            Ok(model) => {
-                let residuals = self.comparison.residuals(&model);
-                let cost =
-                    0.5 * residuals.iter().map(|r| r * r).sum::<f64>() / residuals.len() as f64;
-                Outcome::Ok(Evaluated { model, residuals, cost })
-            }
-            Err(e) => Outcome::Failed(e),
-        }
-    }
-
-    fn remember(&self, id: &str, outcome: Outcome) {
-        if let Outcome::Ok(e) = &outcome {
+        let outcome = Rc::new(self.combine(u));
+        if let Outcome::Ok(e) = outcome.as_ref() {
             let best = f64::from_bits(self.tally.best.load(Ordering::SeqCst));
             if e.cost < best {
                 self.tally.best.store(e.cost.to_bits(), Ordering::SeqCst);
             }
         }
-        self.cache.borrow_mut().insert(id.to_string(), Rc::new(outcome));
+        self.points.borrow_mut().insert(key(u), Rc::clone(&outcome));
+        outcome
     }
 
-    /// The noise level of the run at `u`: the RMS difference of its residuals between the
-    /// evaluation (run by the engine with `cores` threads, as a lone case is) and a run of the
-    /// same case with another thread count, into `dir/noise/cases/<id>/`. Only the summation
-    /// order of the particle-to-grid transfer differs between the two (see the README on
-    /// determinism), so the difference is the round-off noise the run itself amplifies.
+    /// The shots' models and the curves' stresses at `u`, and their residuals.
+    fn combine(&self, u: &[f64]) -> Outcome {
+        let mut shots = Vec::with_capacity(self.campaign.shots.len());
+        for (k, (shot, prepared)) in
+            self.campaign.shots.iter().zip(&self.prepared.shots).enumerate()
+        {
+            let id = case_id(&self.case(k, u));
+            let run = self.runs.borrow().get(&id).cloned();
+            let signals = match run.as_deref() {
+                Some(Ok(signals)) => signals.clone(),
+                Some(Err(why)) => return Outcome::Failed(format!("shot {}: {why}", shot.name)),
+                None => return Outcome::Failed(format!("shot {}: run {id} is missing", shot.name)),
+            };
+            let delay = self.coordinates.time_offset(k, u);
+            match prepared.comparison.model(&signals, delay) {
+                Ok(model) => shots.push(model),
+                Err(why) => return Outcome::Failed(format!("shot {}: {why}", shot.name)),
+            }
+        }
+        let material = self.case(0, u).material;
+        let curves = match curve_models(&self.campaign, &material) {
+            Ok(curves) => curves,
+            Err(why) => return Outcome::Failed(why),
+        };
+        let residuals = self.prepared.residuals(&self.campaign, &shots, &curves);
+        let cost = 0.5 * residuals.iter().map(|r| r * r).sum::<f64>() / residuals.len() as f64;
+        Outcome::Ok(Evaluated { shots, curves, residuals, cost })
+    }
+
+    /// The study case of `case`: the fitted parameters (and the friction, if a shot's own is
+    /// fitted) are its swept values.
+    fn study_case(&self, id: String, case: Case) -> StudyCase {
+        let mut params: Vec<(String, serde_json::Value)> = Vec::new();
+        for unknown in self.coordinates.unknowns() {
+            let param = match unknown {
+                Unknown::Shared(p) => p,
+                Unknown::ShotFriction(_) => ModelParam::Friction,
+                Unknown::TimeOffset(_) => continue,
+            };
+            if !params.iter().any(|(path, _)| *path == param.case_path()) {
+                params.push((param.case_path(), serde_json::Value::from(param.get(&case))));
+            }
+        }
+        StudyCase { id, case, params }
+    }
+
+    /// Run `pending` (finished folders are read back by the engine's skip-if-done) and
+    /// remember each run's signals.
+    fn run(&self, pending: &[StudyCase]) -> Result<(), ModelFitError> {
+        let counting = Counting { inner: self.runner, tally: &self.tally, observe: self.observe };
+        let opts = RunOptions { jobs: self.jobs, force: false, progress: false };
+        let finished = pending
+            .iter()
+            .filter(|c| matches!(record(&self.dir, c).state(), CaseState::Finished(_)))
+            .map(|c| c.id.clone());
+        self.reused.borrow_mut().extend(finished);
+        let report = run_cases(pending, &self.dir, &counting, &opts)?;
+        self.tally.done.fetch_add(report.skipped, Ordering::SeqCst);
+        for c in pending {
+            let signals = self.read(&record(&self.dir, c).dir);
+            self.runs.borrow_mut().insert(c.id.clone(), Rc::new(signals));
+        }
+        (self.observe)(self.tally.snapshot());
+        Ok(())
+    }
+
+    /// The fitted signals stored in the finished run folder `dir`.
+    fn read(&self, dir: &Path) -> Result<RunSignals, String> {
+        let summary = RunSummary::read(dir).map_err(|e| e.to_string())?;
+        if !summary.is_ok() {
+            return Err(summary.error.unwrap_or_else(|| "the run failed".into()));
+        }
+        let signals = super::campaign::signal_names(&self.campaign);
+        RunSignals::read(dir, &signals)
+    }
+
+    /// The noise level of the runs at `u`: the RMS difference, in units of each signal's peak,
+    /// between the first shot's run (by the engine with `cores / jobs` threads) and a run of
+    /// the same case with another thread count, into `dir/noise/cases/<id>/`.
+    /// Only the summation order of the particle-to-grid transfer differs between the two
+    /// (docs/performance.md, determinism), so the difference is the round-off noise the run
+    /// itself amplifies.
     pub fn noise(&self, u: &[f64]) -> Result<f64, ModelFitError> {
         let reference = self.evaluate(&[u.to_vec()])?;
         let Outcome::Ok(reference) = reference[0].as_ref() else {
             return Err(ModelFitError::StartFailed("no noise level without a run".into()));
         };
-        let case = self.case(u);
+        let case = self.case(0, u);
         let c = self.study_case(case_id(&case), case);
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let threads = if cores > 1 { 1 } else { 2 };
+        let evaluated = (cores / self.jobs.unwrap_or(cores).max(1)).max(1);
+        let threads = if evaluated > 1 { 1 } else { 2 };
         let noise_dir = self.dir.join("noise");
         let counting = Counting { inner: self.runner, tally: &self.tally, observe: self.observe };
         run_one(&c, &noise_dir, &counting, threads, false)?;
-        match self.read(&record(&noise_dir, &c).dir) {
-            Outcome::Ok(other) => {
-                let n = other.residuals.len() as f64;
-                let sum: f64 = other
-                    .residuals
-                    .iter()
-                    .zip(&reference.residuals)
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum();
-                Ok((sum / n).sqrt())
-            }
-            Outcome::Failed(e) => Err(ModelFitError::StartFailed(format!("noise run: {e}"))),
-        }
+        let other = self
+            .read(&record(&noise_dir, &c).dir)
+            .and_then(|run| {
+                let delay = self.coordinates.time_offset(0, u);
+                self.prepared.shots[0].comparison.model(&run, delay)
+            })
+            .map_err(|e| ModelFitError::StartFailed(format!("noise run: {e}")))?;
+        let comparison = &self.prepared.shots[0].comparison;
+        let a = comparison.residuals(&other);
+        let b = comparison.residuals(&reference.shots[0]);
+        let sum: f64 = a.iter().zip(&b).map(|(a, b)| (a - b).powi(2)).sum();
+        Ok((sum / a.len() as f64).sqrt())
     }
+}
+
+/// The key of a point: the bits of its coordinates.
+fn key(u: &[f64]) -> Vec<u64> {
+    u.iter().map(|x| x.to_bits()).collect()
 }

@@ -88,9 +88,9 @@ impl Linearization {
 }
 
 /// The residuals at `u` and their Jacobian by `scheme` with step `h`. A difference point that
-/// fails (unstable, or outside the model, e.g. μ < 0) is replaced by the point on the other
-/// side (a one-sided difference); the Jacobian fails only if both sides of a parameter fail or
-/// the centre does.
+/// would leave the box of the coordinates, or whose run fails (unstable, or outside the model),
+/// is replaced by the point on the other side (a one-sided difference); the Jacobian fails only
+/// if both sides of a parameter fail or the centre does.
 pub fn linearize(
     eval: &Evaluator,
     u: &[f64],
@@ -98,15 +98,30 @@ pub fn linearize(
     h: f64,
 ) -> Result<Linearization, ModelFitError> {
     let n = u.len();
+    let coordinates = eval.coordinates();
     let shifted = |k: usize, sign: f64| {
         let mut v = u.to_vec();
         v[k] += sign * h;
-        v
+        coordinates.contains(&v).then_some(v)
     };
+    // First the centre and each parameter's preferred sides, then the other side where a
+    // preferred one is missing or failed.
+    let sides: Vec<Vec<f64>> = match scheme {
+        Scheme::Forward => vec![1.0],
+        Scheme::Central => vec![1.0, -1.0],
+    }
+    .into_iter()
+    .map(|sign| vec![sign; n])
+    .collect();
     let mut points = vec![u.to_vec()];
-    points.extend((0..n).map(|k| shifted(k, 1.0)));
-    if scheme == Scheme::Central {
-        points.extend((0..n).map(|k| shifted(k, -1.0)));
+    let mut asked: Vec<(usize, f64)> = Vec::new();
+    for signs in &sides {
+        for (k, &sign) in signs.iter().enumerate() {
+            if let Some(v) = shifted(k, sign) {
+                points.push(v);
+                asked.push((k, sign));
+            }
+        }
     }
     let outcomes = eval.evaluate(&points)?;
     let centre = match outcomes[0].as_ref() {
@@ -115,33 +130,47 @@ pub fn linearize(
             return Err(ModelFitError::Gradient(format!("the run at the centre failed: {why}")))
         }
     };
-    let plus = &outcomes[1..=n];
-    let mut minus: Vec<Option<Rc<Outcome>>> = match scheme {
-        Scheme::Central => outcomes[n + 1..].iter().cloned().map(Some).collect(),
-        Scheme::Forward => vec![None; n],
-    };
-    let failed = |o: &Outcome| matches!(o, Outcome::Failed(_));
-    let missing: Vec<usize> = (0..n).filter(|&k| minus[k].is_none() && failed(&plus[k])).collect();
+    let mut plus: Vec<Option<Rc<Outcome>>> = vec![None; n];
+    let mut minus: Vec<Option<Rc<Outcome>>> = vec![None; n];
+    for (&(k, sign), outcome) in asked.iter().zip(&outcomes[1..]) {
+        let slot = if sign > 0.0 { &mut plus[k] } else { &mut minus[k] };
+        *slot = Some(Rc::clone(outcome));
+    }
+    let ok = |o: &Option<Rc<Outcome>>| matches!(o.as_deref(), Some(Outcome::Ok(_)));
+    let missing: Vec<(usize, f64)> = (0..n)
+        .filter(|&k| !ok(&plus[k]) && !ok(&minus[k]))
+        .map(|k| (k, if plus[k].is_none() && minus[k].is_some() { 1.0 } else { -1.0 }))
+        .filter(|&(k, sign)| shifted(k, sign).is_some())
+        .collect();
     if !missing.is_empty() {
-        let backward: Vec<Vec<f64>> = missing.iter().map(|&k| shifted(k, -1.0)).collect();
-        for (&k, outcome) in missing.iter().zip(eval.evaluate(&backward)?) {
-            minus[k] = Some(outcome);
+        let other: Vec<Vec<f64>> =
+            missing.iter().filter_map(|&(k, sign)| shifted(k, sign)).collect();
+        for (&(k, sign), outcome) in missing.iter().zip(eval.evaluate(&other)?) {
+            let slot = if sign > 0.0 { &mut plus[k] } else { &mut minus[k] };
+            *slot = Some(outcome);
         }
     }
     let mut jacobian = DMatrix::zeros(centre.residuals.len(), n);
     for k in 0..n {
         let c = &centre.residuals;
-        let column = match (plus[k].as_ref(), minus[k].as_deref()) {
-            (Outcome::Ok(p), Some(Outcome::Ok(m))) if scheme == Scheme::Central => {
+        let column = match (plus[k].as_deref(), minus[k].as_deref()) {
+            (Some(Outcome::Ok(p)), Some(Outcome::Ok(m))) => {
                 difference(&p.residuals, &m.residuals, 2.0 * h)
             }
-            (Outcome::Ok(p), _) => difference(&p.residuals, c, h),
+            (Some(Outcome::Ok(p)), _) => difference(&p.residuals, c, h),
             (_, Some(Outcome::Ok(m))) => difference(c, &m.residuals, h),
-            (Outcome::Failed(why), _) => {
+            (failed, other) => {
+                let why = [failed, other]
+                    .into_iter()
+                    .find_map(|o| match o {
+                        Some(Outcome::Failed(why)) => Some(why.clone()),
+                        _ => None,
+                    })
+                    .unwrap_or_else(|| "both sides are outside its range".into());
                 return Err(ModelFitError::Gradient(format!(
                     "both difference runs of {} failed: {why}",
-                    eval.coordinates().params()[k].case_path()
-                )))
+                    coordinates.name(k)
+                )));
             }
         };
         jacobian.set_column(k, &DVector::from_vec(column));

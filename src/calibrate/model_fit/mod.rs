@@ -1,21 +1,30 @@
-//! Calibration through the model (inverse identification, FEMU): fit hardening parameters of
-//! Eq. 10 and the friction μ so that the MPM simulation of the SHPB case reproduces measured
-//! forces (or, for a bar-loaded case, gauge signals) — instead of fitting a curve from the
+//! Calibration through the model (inverse identification, FEMU): fit the parameters of the
+//! material's laws and the friction μ so that the MPM simulation of each shot of a campaign
+//! reproduces its measured record (forces, or for bar-loaded cases the gauge signals), together
+//! with the homogeneous tests (curves) of the campaign — instead of fitting curves from the
 //! 1-wave analysis, which assumes a homogeneous, frictionless, inertia-free specimen.
 //!
-//! Flow ([`fit_model`]): the [`Target`] is compared on its own time base inside a window
-//! ([`target`]); the parameters live in unbounded coordinates ([`params`]); every parameter
-//! point is a case of the study engine, run in parallel batches and never twice ([`evaluate`]);
-//! gradients by finite differences with a step from the run's own noise level ([`fd`]);
-//! argmin's L-BFGS with a backtracking line search, preconditioned by the Gauss–Newton Hessian
-//! at the start ([`solve`]); standard errors and correlations from the final Jacobian
-//! ([`super::stats`]).
+//! Flow ([`fit_campaign`]; [`fit_model`] is a campaign of one shot): each record is compared
+//! on its own time base inside its window ([`target`]) and weighted by its noise
+//! ([`campaign`], [`noise`]); the unknowns — shared law parameters and friction, per shot a
+//! friction and a trigger delay on request — live in scaled coordinates with a box
+//! ([`params`]); every parameter point is one case per shot of the study engine, run in
+//! parallel batches and never twice ([`evaluate`]); gradients by finite differences with a step
+//! from the run's own noise level ([`fd`]); Gauss–Newton or argmin's L-BFGS with a
+//! backtracking line search inside the box ([`solve`]); standard errors and correlations from
+//! the final Jacobian ([`super::stats`]); the verdict compares every record's residual with its
+//! noise ([`verdict`]).
 
+pub mod campaign;
 pub mod evaluate;
 pub mod fd;
+pub mod noise;
+pub mod one_wave;
 pub mod params;
 pub mod solve;
+pub mod spec;
 pub mod target;
+pub mod verdict;
 
 use std::path::Path;
 use std::time::Instant;
@@ -32,11 +41,13 @@ use crate::study::{CaseRunner, StudyError};
 
 use super::stats::Uncertainty;
 use super::CalibrateError;
-use evaluate::{Evaluator, Outcome};
+use campaign::{Campaign, Prepared, Shot};
+use evaluate::{Evaluated, Evaluator, Outcome};
 use fd::{linearize, Scheme};
-use params::{Coordinates, ModelParam};
+use params::{Bound, Coordinates, ModelParam, Unknown};
 use solve::{minimise, FailedEvaluation, IterationRecord, Method, SolveOptions};
-use target::{Align, Comparison, ModelCurves, Signal, Target, Window};
+use target::{Align, Signal, Target, Window};
+use verdict::Verdict;
 
 pub use evaluate::FitProgress;
 
@@ -91,20 +102,22 @@ impl ModelFitError {
 /// How to fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelFitOptions {
-    /// The parameters to fit.
+    /// The parameters shared by every shot.
     pub fit: Vec<ModelParam>,
-    /// Start values (one per parameter); `None`: the base case's values.
+    /// Start values of `fit` (one each); `None`: the first shot's case's values.
     pub start: Option<Vec<f64>>,
-    /// The residual window; `None`: the whole target.
+    /// Fit every shot's own friction instead of a shared one (`friction` must not be in `fit`).
+    pub friction_per_shot: bool,
+    /// The residual window of [`fit_model`]'s one shot; `None`: the whole target.
     pub window: Option<Window>,
-    /// Time alignment of model and target.
+    /// Time alignment of [`fit_model`]'s one shot.
     pub align: Align,
     /// The minimisation method.
     pub method: Method,
     /// Finite-difference scheme.
     pub scheme: Scheme,
-    /// Finite-difference step in the coordinates (a relative step for hardening parameters,
-    /// `FRICTION_SCALE ×` it for μ); `None`: from the run's noise level.
+    /// Finite-difference step in the coordinates (relative to the start for the law's
+    /// parameters, `FRICTION_SCALE ×` it for μ); `None`: from the run's noise level.
     pub step: Option<f64>,
     /// Runs at once; `None`: one per core.
     pub jobs: Option<usize>,
@@ -115,8 +128,9 @@ pub struct ModelFitOptions {
 impl Default for ModelFitOptions {
     fn default() -> Self {
         Self {
-            fit: ModelParam::ALL[..4].to_vec(),
+            fit: ModelParam::EQ10.to_vec(),
             start: None,
+            friction_per_shot: false,
             window: None,
             align: Align::None,
             method: Method::GaussNewton,
@@ -128,30 +142,48 @@ impl Default for ModelFitOptions {
     }
 }
 
+/// One shot of a finished fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShotFit {
+    /// The shot's name.
+    pub name: String,
+    /// Its case with the fitted values set.
+    pub case: Case,
+    /// The signals fitted.
+    pub signals: Vec<Signal>,
+    /// The record (all its times; the residuals use those inside the window).
+    pub target: Target,
+    /// The rows of the record inside the window.
+    pub rows: std::ops::Range<usize>,
+    /// The model on the record's time base at the start and at the fit.
+    pub curves: (target::ModelCurves, target::ModelCurves),
+}
+
 /// The outcome of a model fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelFit {
-    /// The fitted parameters, in order.
-    pub params: Vec<ModelParam>,
+    /// The unknowns and their coordinates.
+    pub coordinates: Coordinates,
     /// Start values.
     pub start: Vec<f64>,
     /// Fitted values.
     pub values: Vec<f64>,
-    /// Standard errors and correlations (Gauss–Newton, from the final Jacobian).
+    /// Per unknown, the bound it ended on (if any): not an estimate, its standard error is
+    /// not given.
+    pub at_bound: Vec<Option<Bound>>,
+    /// Standard errors and correlations (Gauss–Newton, from the final Jacobian; the unknowns
+    /// on a bound held fixed).
     pub uncertainty: Uncertainty,
-    /// The base case with the fitted values set (its `[material]` and `[contact]` tables are
-    /// ready for a case file).
-    pub case: Case,
-    /// The signals fitted.
-    pub signals: Vec<Signal>,
-    /// The target (all its times; the residuals use those inside the window).
-    pub target: Target,
+    /// Per shot.
+    pub shots: Vec<ShotFit>,
+    /// The campaign's curves with the model stress at the start and at the fit, Pa.
+    pub curves: Vec<(campaign::CurveTest, Vec<f64>, Vec<f64>)>,
+    /// Every record's residual against its noise.
+    pub verdict: Verdict,
     /// Objective at the start and at the fit.
     pub objective: (f64, f64),
-    /// Residual points (window times × signals).
+    /// Residual points.
     pub points: usize,
-    /// The model on the target's time base at the start and at the fit.
-    pub curves: (ModelCurves, ModelCurves),
     /// The iterations.
     pub iterations: Vec<IterationRecord>,
     /// Evaluations that failed inside the line searches, with their parameters.
@@ -164,8 +196,24 @@ pub struct ModelFit {
     pub fd: (Scheme, f64),
     /// The run's noise level (RMS scaled residual between thread counts), if it was measured.
     pub noise: Option<f64>,
-    /// Evaluations asked for and simulations run by this call.
+    /// Runs asked for and simulations run by this call.
     pub work: FitProgress,
+    /// Ids of the runs read back from an earlier call instead of run.
+    pub reused: Vec<String>,
+}
+
+impl ModelFit {
+    /// The fitted value of the shared parameter `param`, if it was fitted.
+    pub fn value_of(&self, param: ModelParam) -> Option<f64> {
+        let k = self.coordinates.unknowns().iter().position(|u| *u == Unknown::Shared(param))?;
+        Some(self.values[k])
+    }
+
+    /// The fitted case of the first shot (its `[material]` and `[contact]` tables are ready for
+    /// a case file).
+    pub fn case(&self) -> &Case {
+        &self.shots[0].case
+    }
 }
 
 /// Check the signals against the case: gauge signals need a bar-loaded case (the virtual
@@ -207,17 +255,8 @@ fn record_end(case: &Case, signals: &[Signal]) -> Result<f64, ModelFitError> {
     Ok(gauge_record_end(&case.rig(), origin, end))
 }
 
-/// Check a fit before anything runs: the signals, the parameters against the base case and
-/// the target's time span against the case's end time.
-fn check(base: &Case, target: &Target, options: &ModelFitOptions) -> Result<(), ModelFitError> {
-    check_signals(base, &target.signal_list())?;
-    if !base.material.plasticity
-        && options.fit.iter().any(|p| matches!(p, ModelParam::Hardening(_)))
-    {
-        return Err(ModelFitError::BadOption(
-            "--fit: the case's material has plasticity = false: no hardening law to fit".into(),
-        ));
-    }
+/// Check the options before anything runs.
+fn check_options(options: &ModelFitOptions) -> Result<(), ModelFitError> {
     let iterations = options.max_iterations;
     if !(1..=limits::MAX_MODEL_FIT_ITERATIONS).contains(&iterations) {
         return Err(ModelFitError::BadOption(format!(
@@ -238,13 +277,80 @@ fn check(base: &Case, target: &Target, options: &ModelFitOptions) -> Result<(), 
             ModelFitError::BadOption(format!("--fd-step {}: {why}", limits::number(h)))
         })?;
     }
-    let last = options
+    if options.friction_per_shot && options.fit.contains(&ModelParam::Friction) {
+        return Err(ModelFitError::BadOption(
+            "friction_per_shot = true fits every shot's own friction: remove `friction` from the \
+             shared parameters"
+                .into(),
+        ));
+    }
+    if let Some(start) = &options.start {
+        if start.len() != options.fit.len() {
+            return Err(ModelFitError::BadOption(format!(
+                "{} start values for {} parameters",
+                start.len(),
+                options.fit.len()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Check every shot before anything runs: its signals, the laws' parameters and the record's
+/// time span against the case's end time; and that the shots agree on what they share.
+fn check_campaign(campaign: &Campaign, options: &ModelFitOptions) -> Result<(), ModelFitError> {
+    let Some(first) = campaign.shots.first() else {
+        return Err(ModelFitError::BadOption("a campaign needs at least one [[shot]]".into()));
+    };
+    for shot in &campaign.shots {
+        let named = |e: ModelFitError| match e {
+            ModelFitError::BadOption(m) => {
+                ModelFitError::BadOption(format!("shot {}: {m}", shot.name))
+            }
+            other => other,
+        };
+        check_shot(shot, options).map_err(named)?;
+        if let Some(key) = disagreement(&first.case, &shot.case) {
+            return Err(ModelFitError::BadOption(format!(
+                "shot {}: `{key}` differs from shot {}'s: the shots share the law and the \
+                 contact (they may differ in loading, rig, specimen size and temperature)",
+                shot.name, first.name
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Check one shot: signals, parameters, window.
+fn check_shot(shot: &Shot, options: &ModelFitOptions) -> Result<(), ModelFitError> {
+    let base = &shot.case;
+    check_signals(base, &shot.target.signal_list())?;
+    let laws = super::Param::of(&base.material).map_err(ModelFitError::Curve)?;
+    for param in &options.fit {
+        if let ModelParam::Law(p) = param {
+            if !base.material.plasticity {
+                return Err(ModelFitError::BadOption(
+                    "--fit: the case's material has plasticity = false: no hardening law to fit"
+                        .into(),
+                ));
+            }
+            if !laws.contains(p) {
+                return Err(ModelFitError::BadOption(format!(
+                    "--fit: `{}` ({}) is not a parameter of the case's material: it needs {}",
+                    p.symbol(),
+                    p.case_name(),
+                    p.requires()
+                )));
+            }
+        }
+    }
+    let last = shot
         .window
         .map_or(f64::INFINITY, |w| w.end_s)
-        .min(target.time.last().copied().unwrap_or(0.0));
-    let end = record_end(base, &target.signal_list())?;
+        .min(shot.target.time.last().copied().unwrap_or(0.0));
+    let end = record_end(base, &shot.target.signal_list())?;
     if last > end * (1.0 + 1e-9) {
-        let what = if target.signals.iter().any(|(s, _)| s.is_gauge()) {
+        let what = if shot.target.signals.iter().any(|(s, _)| s.is_gauge()) {
             "the end of the case's gauge record (loading.end_time plus the waves' transit to the gauges)"
         } else {
             "the case's loading.end_time"
@@ -257,9 +363,49 @@ fn check(base: &Case, target: &Target, options: &ModelFitOptions) -> Result<(), 
     Ok(())
 }
 
-/// Fit `options.fit` of `base` to `target`, running the evaluations by `runner` into `dir`
-/// (`dir/cases/<id>/`, the noise run in `dir/noise/`); `observe` hears after every finished
-/// evaluation.
+/// The first key of `[material]` (but its initial temperature) or `[contact]` in which `other`
+/// differs from `first`.
+fn disagreement(first: &Case, other: &Case) -> Option<String> {
+    let mut material = other.material.clone();
+    material.initial_temperature = first.material.initial_temperature;
+    let tables = [
+        ("material", serde_json::to_value(&first.material), serde_json::to_value(&material)),
+        ("contact", serde_json::to_value(&first.contact), serde_json::to_value(&other.contact)),
+    ];
+    for (table, a, b) in tables {
+        let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) = (a, b) else {
+            continue;
+        };
+        let keys = a.keys().chain(b.keys());
+        if let Some(key) = keys.into_iter().find(|k| a.get(*k) != b.get(*k)) {
+            return Some(format!("{table}.{key}"));
+        }
+    }
+    None
+}
+
+/// The unknowns of the fit and their start values: the shared parameters, then per shot its
+/// friction (if per shot) and its trigger delay (if asked for).
+fn unknowns(campaign: &Campaign, options: &ModelFitOptions) -> (Vec<Unknown>, Vec<f64>) {
+    let first = &campaign.shots[0].case;
+    let mut unknowns: Vec<Unknown> = options.fit.iter().map(|&p| Unknown::Shared(p)).collect();
+    let mut start =
+        options.start.clone().unwrap_or_else(|| options.fit.iter().map(|p| p.get(first)).collect());
+    for (k, shot) in campaign.shots.iter().enumerate() {
+        if options.friction_per_shot {
+            unknowns.push(Unknown::ShotFriction(k));
+            start.push(shot.case.contact.friction);
+        }
+        if shot.time_offset {
+            unknowns.push(Unknown::TimeOffset(k));
+            start.push(0.0);
+        }
+    }
+    (unknowns, start)
+}
+
+/// Fit `options.fit` of `base` to the one `target`, running the evaluations by `runner` into
+/// `dir` (`dir/cases/<id>/`, the noise run in `dir/noise/`): a campaign of one shot.
 pub fn fit_model(
     base: &Case,
     target: Target,
@@ -268,17 +414,41 @@ pub fn fit_model(
     runner: &dyn CaseRunner,
     observe: &(dyn Fn(FitProgress) + Sync),
 ) -> Result<ModelFit, ModelFitError> {
+    let shot = Shot {
+        name: base.name.clone(),
+        case: base.clone(),
+        target,
+        window: options.window,
+        align: options.align,
+        weight: 1.0,
+        time_offset: false,
+        noise: None,
+    };
+    let campaign = Campaign { shots: vec![shot], curves: Vec::new() };
+    fit_campaign(&campaign, options, dir, runner, observe)
+}
+
+/// Fit `options.fit` (and the per-shot unknowns) to every record of `campaign`, running the
+/// evaluations by `runner` into `dir` (`dir/cases/<id>/`, the noise run in `dir/noise/`);
+/// `observe` hears after every finished run.
+pub fn fit_campaign(
+    campaign: &Campaign,
+    options: &ModelFitOptions,
+    dir: &Path,
+    runner: &dyn CaseRunner,
+    observe: &(dyn Fn(FitProgress) + Sync),
+) -> Result<ModelFit, ModelFitError> {
     let started = Instant::now();
-    check(base, &target, options)?;
-    let n = options.fit.len();
-    let start =
-        options.start.clone().unwrap_or_else(|| options.fit.iter().map(|p| p.get(base)).collect());
-    let coordinates = Coordinates::new(&options.fit, &start)?;
-    let signals = target.signal_list();
-    let comparison = Comparison::new(target, options.window, options.align, n)?;
-    let eval = Evaluator::new(base, coordinates, comparison, dir, runner, options.jobs, observe);
+    check_options(options)?;
+    check_campaign(campaign, options)?;
+    let (unknowns, start) = unknowns(campaign, options);
+    let names: Vec<String> = campaign.shots.iter().map(|s| s.name.clone()).collect();
+    let coordinates = Coordinates::new(&unknowns, &start, &names)?;
+    let n = coordinates.len();
+    let prepared = Prepared::new(campaign, n)?;
+    let eval = Evaluator::new(campaign, prepared, coordinates, dir, runner, options.jobs, observe);
     let u0 = vec![0.0; n];
-    let start_model = model_at(&eval, &u0).map_err(ModelFitError::StartFailed)?;
+    let at_start = evaluated_at(&eval, &u0).map_err(ModelFitError::StartFailed)?;
     let (noise, step) = match options.step {
         Some(h) => (None, h),
         None => {
@@ -300,20 +470,29 @@ pub fn fit_model(
     } else {
         linearize(&eval, &solution.u, options.scheme, step)?
     };
-    let fit_model = model_at(&eval, &solution.u).map_err(ModelFitError::Optimizer)?;
-    let uncertainty =
-        Uncertainty::gauss_newton(&in_units(eval.coordinates(), &last), &last.residuals);
+    let at_fit = evaluated_at(&eval, &solution.u).map_err(ModelFitError::Optimizer)?;
+    let coordinates = eval.coordinates();
+    let at_bound: Vec<Option<Bound>> =
+        (0..n).map(|k| coordinates.bound_of(k, &solution.u)).collect();
+    let uncertainty = uncertainty_of_free(coordinates, &last, &at_bound);
+    let shots = shot_fits(&eval, &solution.u, &at_start, &at_fit);
+    let curves = campaign
+        .curves
+        .iter()
+        .zip(at_start.curves.iter().zip(&at_fit.curves))
+        .map(|(c, (a, b))| (c.clone(), a.clone(), b.clone()))
+        .collect();
     Ok(ModelFit {
-        params: options.fit.clone(),
+        coordinates: coordinates.clone(),
         start,
-        values: eval.coordinates().values(&solution.u),
+        values: coordinates.values(&solution.u),
+        at_bound,
         uncertainty,
-        case: eval.case(&solution.u),
-        signals,
-        target: eval.comparison().target().clone(),
+        shots,
+        curves,
+        verdict: Verdict::new(eval.campaign(), eval.prepared(), &at_fit),
         objective: (objective_start, solution.cost),
-        points: eval.comparison().len(),
-        curves: (start_model, fit_model),
+        points: eval.prepared().len(eval.campaign()),
         iterations: solution.iterations,
         failed: solution.failed,
         stop: solution.stop,
@@ -321,24 +500,65 @@ pub fn fit_model(
         fd: (options.scheme, step),
         noise,
         work: eval.progress(),
+        reused: eval.reused(),
     })
 }
 
-/// The model curves at `u` (evaluated, or read back), or why its run failed.
-fn model_at(eval: &Evaluator, u: &[f64]) -> Result<ModelCurves, String> {
+/// The evaluation at `u` (run, or read back), or why it failed.
+fn evaluated_at(eval: &Evaluator, u: &[f64]) -> Result<Evaluated, String> {
     let outcome = eval.evaluate(&[u.to_vec()]).map_err(|e| e.to_string())?;
     match outcome[0].as_ref() {
-        Outcome::Ok(e) => Ok(e.model.clone()),
+        Outcome::Ok(e) => Ok(e.clone()),
         Outcome::Failed(why) => Err(why.clone()),
     }
 }
 
-/// The Jacobian of `lin` with respect to the parameters in their units (`∂r/∂p = ∂r/∂u / (dp/du)`).
-fn in_units(coordinates: &Coordinates, lin: &fd::Linearization) -> DMatrix<f64> {
-    let mut j = lin.jacobian.clone();
-    for k in 0..j.ncols() {
-        let factor = coordinates.derivative(k, &lin.u);
-        j.column_mut(k).iter_mut().for_each(|x| *x /= factor);
+/// The shots of the fit: fitted cases, records and models at the start and at the fit.
+fn shot_fits(eval: &Evaluator, u: &[f64], start: &Evaluated, fit: &Evaluated) -> Vec<ShotFit> {
+    let campaign = eval.campaign();
+    (0..campaign.shots.len())
+        .map(|k| {
+            let shot = &campaign.shots[k];
+            ShotFit {
+                name: shot.name.clone(),
+                case: eval.case(k, u),
+                signals: shot.target.signal_list(),
+                target: shot.target.clone(),
+                rows: eval.prepared().shots[k].comparison.rows(),
+                curves: (start.shots[k].clone(), fit.shots[k].clone()),
+            }
+        })
+        .collect()
+}
+
+/// Standard errors and correlations of the unknowns not on a bound (those on a bound are held
+/// fixed: no standard error, no correlation), from the Jacobian of `lin` in the unknowns'
+/// units (`∂r/∂p = ∂r/∂u / (dp/du)`).
+fn uncertainty_of_free(
+    coordinates: &Coordinates,
+    lin: &fd::Linearization,
+    at_bound: &[Option<Bound>],
+) -> Uncertainty {
+    let free: Vec<usize> = (0..at_bound.len()).filter(|&k| at_bound[k].is_none()).collect();
+    let n = at_bound.len();
+    let mut j = lin.jacobian.select_columns(free.iter());
+    for (c, &k) in free.iter().enumerate() {
+        let factor = coordinates.derivative(k);
+        j.column_mut(c).iter_mut().for_each(|x| *x /= factor);
     }
-    j
+    let reduced = Uncertainty::gauss_newton(&j, &lin.residuals);
+    let mut std_errors = vec![None; n];
+    for (c, &k) in free.iter().enumerate() {
+        std_errors[k] = reduced.std_errors[c];
+    }
+    let correlation = reduced.correlation.map(|r| {
+        let mut full = DMatrix::from_element(n, n, f64::NAN);
+        for (a, &i) in free.iter().enumerate() {
+            for (b, &k) in free.iter().enumerate() {
+                full[(i, k)] = r[(a, b)];
+            }
+        }
+        full
+    });
+    Uncertainty { std_errors, correlation }
 }

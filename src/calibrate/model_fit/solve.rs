@@ -34,6 +34,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use super::super::stats::Uncertainty;
 use super::evaluate::{Evaluator, Outcome};
 use super::fd::{linearize, Linearization, Scheme};
+use super::params::Bound;
 use super::ModelFitError;
 
 /// Eigenvalues of the start's Gauss–Newton Hessian below this fraction of the largest are
@@ -47,6 +48,10 @@ const ARMIJO: f64 = 1e-4;
 pub const RELATIVE_DECREASE: f64 = 1e-10;
 /// A Gauss–Newton step below this fraction of every parameter's standard error ends the fit.
 pub const STEP_OF_ERROR: f64 = 0.01;
+/// A Gauss–Newton step whose predicted decrease of Σr² (the residuals weighted by the records'
+/// noise, so Σr² is χ²) is below this ends the fit: the step moves the parameters by less than
+/// 0.1 of their joint standard error (Δχ² = 0.01), which the records cannot tell apart.
+pub const MIN_CHI2_DECREASE: f64 = 0.01;
 
 /// How to minimise.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -205,7 +210,7 @@ fn gauss_newton(problem: &Problem) -> Option<String> {
         };
         let cost = step.cost;
         u = match search_along(problem, &u, step) {
-            Ok(u) => u,
+            Ok(u) => DVector::from_vec(problem.u(&u)),
             Err(e) => return stopped(e),
         };
         if let Err(e) = problem.gradient(&u) {
@@ -234,12 +239,36 @@ struct Step {
 fn gauss_newton_step(problem: &Problem) -> Result<Step, String> {
     let log = problem.log.borrow();
     let lin = &log.last;
-    let gradient = DVector::from_vec(lin.gradient()) * problem.weight;
-    let inverse =
-        eigen_power(&gauss_newton_hessian(lin, problem.weight), -1.0).map_err(|e| e.to_string())?;
-    let direction = -(inverse * &gradient);
-    let errors = Uncertainty::gauss_newton(&lin.jacobian, &lin.residuals).std_errors;
-    let negligible = direction
+    let free = problem.free(lin);
+    if !free.iter().any(|f| *f) {
+        return Err("converged: every parameter is on a bound the objective pushes against".into());
+    }
+    let gradient = problem.masked_gradient(lin) * problem.weight;
+    let reduced = lin.jacobian.select_columns(
+        free.iter().enumerate().filter(|(_, f)| **f).map(|(k, _)| k).collect::<Vec<_>>().iter(),
+    );
+    let points = lin.residuals.len() as f64;
+    let hessian = reduced.transpose() * &reduced * (problem.weight / points);
+    let inverse = eigen_power(&hessian, -1.0).map_err(|e| e.to_string())?;
+    let free_gradient: Vec<f64> =
+        gradient.iter().zip(&free).filter(|(_, f)| **f).map(|(g, _)| *g).collect();
+    let reduced_step = -(inverse * DVector::from_vec(free_gradient));
+    let mut direction = DVector::zeros(free.len());
+    let mut next = reduced_step.iter();
+    for (k, f) in free.iter().enumerate() {
+        if *f {
+            direction[k] = next.next().copied().unwrap_or(0.0);
+        }
+    }
+    let predicted = -points * gradient.dot(&direction) / problem.weight;
+    if predicted < MIN_CHI2_DECREASE {
+        return Err(format!(
+            "converged: the Gauss–Newton step would lower χ² by {predicted:.1e}, less than \
+             {MIN_CHI2_DECREASE} (below 0.1 of the joint standard error)"
+        ));
+    }
+    let errors = Uncertainty::gauss_newton(&reduced, &lin.residuals).std_errors;
+    let negligible = reduced_step
         .iter()
         .zip(&errors)
         .all(|(d, se)| se.is_some_and(|se| d.abs() < STEP_OF_ERROR * se));
@@ -331,8 +360,32 @@ struct Problem<'e, 'a> {
 }
 
 impl Problem<'_, '_> {
+    /// The point `u = M v`, moved into the box of the coordinates (the objective is only ever
+    /// evaluated inside it).
     fn u(&self, v: &DVector<f64>) -> Vec<f64> {
-        (&self.m * v).as_slice().to_vec()
+        self.eval.coordinates().project((&self.m * v).as_slice())
+    }
+
+    /// Which coordinates are free at `lin`: not on a bound that the gradient pushes against.
+    fn free(&self, lin: &Linearization) -> Vec<bool> {
+        let coordinates = self.eval.coordinates();
+        lin.gradient()
+            .iter()
+            .enumerate()
+            .map(|(k, g)| match coordinates.bound_of(k, &lin.u) {
+                Some(Bound::Lower) => *g < 0.0,
+                Some(Bound::Upper) => *g > 0.0,
+                None => true,
+            })
+            .collect()
+    }
+
+    /// The gradient of the objective at `lin` with respect to `u`, zero in the coordinates
+    /// held on a bound.
+    fn masked_gradient(&self, lin: &Linearization) -> DVector<f64> {
+        let free = self.free(lin);
+        let g = lin.gradient();
+        DVector::from_iterator(g.len(), g.iter().zip(&free).map(|(g, f)| if *f { *g } else { 0.0 }))
     }
 
     /// Stop the line search if its step is below the finite-difference step, or it has halved
@@ -394,7 +447,7 @@ impl Gradient for &Problem<'_, '_> {
         } else {
             linearize(self.eval, &u, self.options.scheme, self.options.step)?
         };
-        let g_u = lin.gradient();
+        let g_u = self.masked_gradient(&lin);
         let mut log = self.log.borrow_mut();
         let progress = self.eval.progress();
         let (since, evaluations, runs) = log.since;
@@ -414,6 +467,6 @@ impl Gradient for &Problem<'_, '_> {
         }
         log.last = lin;
         log.backtracks = 0;
-        Ok(&self.m * DVector::from_vec(g_u) * self.weight)
+        Ok(&self.m * g_u * self.weight)
     }
 }

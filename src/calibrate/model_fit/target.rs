@@ -366,9 +366,15 @@ impl Comparison {
         self.len() == 0
     }
 
-    /// The model on the target's time base, shifted per the alignment.
-    pub fn model(&self, run: &RunSignals) -> Result<ModelCurves, String> {
-        let shift_s = match self.target_onset {
+    /// The rows of the target inside the window.
+    pub fn rows(&self) -> std::ops::Range<usize> {
+        self.rows.clone()
+    }
+
+    /// The model on the target's time base, shifted per the alignment and then by `delay`
+    /// (s; the record's trigger delay: the model is compared `delay` later).
+    pub fn model(&self, run: &RunSignals, delay: f64) -> Result<ModelCurves, String> {
+        let onset_shift = match self.target_onset {
             None => 0.0,
             Some(t_target) => {
                 let (time, values) = &run.records[0];
@@ -381,6 +387,7 @@ impl Comparison {
                 t_target - t_model
             }
         };
+        let shift_s = onset_shift + delay;
         let values = run
             .records
             .iter()
@@ -389,6 +396,21 @@ impl Comparison {
             })
             .collect();
         Ok(ModelCurves { shift_s, values })
+    }
+
+    /// Residuals `√weight · (model − target) / σ_s` inside the window, signal by signal, with
+    /// `sigmas` the noise level of each signal.
+    pub fn weighted_residuals(&self, model: &ModelCurves, sigmas: &[f64], weight: f64) -> Vec<f64> {
+        let root = weight.sqrt();
+        let mut r = Vec::with_capacity(self.len());
+        for (((_, target), curve), sigma) in
+            self.target.signals.iter().zip(&model.values).zip(sigmas)
+        {
+            let rows = self.rows.clone();
+            let factor = root / sigma;
+            r.extend(curve[rows.clone()].iter().zip(&target[rows]).map(|(m, y)| factor * (m - y)));
+        }
+        r
     }
 
     /// Scaled residuals `(model − target) / S_s` inside the window, signal by signal.
@@ -446,7 +468,7 @@ mod tests {
         let run = RunSignals {
             records: vec![(time.clone(), ramp(2e-6, 1e9)), (time.clone(), ramp(2e-6, 2.2e9))],
         };
-        let model = c.model(&run).unwrap();
+        let model = c.model(&run, 0.0).unwrap();
         assert!((model.shift_s - 1e-6).abs() < 1e-18, "{}", model.shift_s);
         let r = c.residuals(&model);
         let scale = 2e9 * 5e-6;

@@ -1,0 +1,62 @@
+//! What the classical route makes of a shot: the 1-wave analysis of its gauge record (Eq. 8,
+//! homogeneous, frictionless, inertia-free specimen) beside the fitted law, driven uniaxially
+//! at the shot's measured plateau strain rate and initial temperature. The gap between the two
+//! is the bias that fitting through the model removes.
+
+use crate::calibrate::objective::curve_stress;
+use crate::calibrate::{Curve, CurveKind};
+use crate::material::RateMeasure;
+use crate::shpb::analysis::case_setup;
+use crate::signal::{analyze, GaugeSignals};
+
+use super::target::Signal;
+use super::ShotFit;
+
+/// A shot's 1-wave curve and the fitted law at its conditions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OneWave {
+    /// True strain of the loading branch of the 1-wave curve.
+    pub strain_true: Vec<f64>,
+    /// Its true stress, Pa.
+    pub stress_true: Vec<f64>,
+    /// The fitted law at those strains, Pa.
+    pub law: Vec<f64>,
+    /// The plateau's mean engineering strain rate, 1/s.
+    pub strain_rate: f64,
+    /// The specimen's initial temperature, K.
+    pub temperature: f64,
+}
+
+/// The 1-wave curve of `shot`'s record beside its fitted law, or why there is none (a force
+/// target, or an analysis that finds no pulse).
+pub fn one_wave(shot: &ShotFit) -> Result<OneWave, String> {
+    let column =
+        |s: Signal| shot.target.signals.iter().find(|(k, _)| *k == s).map(|(_, v)| v.clone());
+    let (Some(incident), Some(transmitted)) =
+        (column(Signal::IncidentGauge), column(Signal::TransmittedGauge))
+    else {
+        return Err("the record has no gauge signals".into());
+    };
+    let gauges = GaugeSignals { time: shot.target.time.clone(), incident, transmitted };
+    let setup = case_setup(&shot.case).map_err(|e| e.to_string())?;
+    let analysis = analyze(&gauges, &setup).map_err(|e| e.to_string())?;
+    let strain_rate = analysis.summary().strain_rate_plateau;
+    let r = &analysis.response;
+    let mut strain_true = Vec::new();
+    let mut stress_true = Vec::new();
+    for (e, s) in r.strain_true.iter().zip(&r.stress_true) {
+        if *e > strain_true.last().copied().unwrap_or(0.0) {
+            strain_true.push(*e);
+            stress_true.push(*s);
+        }
+    }
+    let temperature = shot.case.material.initial_temperature;
+    let curve = Curve::new(CurveKind::True, strain_true.clone(), vec![1.0; strain_true.len()])
+        .and_then(|c| {
+            Curve { rate_measure: RateMeasure::Engineering, ..c }
+                .at(Some(strain_rate), Some(temperature))
+        })
+        .map_err(|e| e.to_string())?;
+    let law = curve_stress(&shot.case.material, &curve).map_err(|e| e.to_string())?;
+    Ok(OneWave { strain_true, stress_true, law, strain_rate, temperature })
+}
