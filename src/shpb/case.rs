@@ -197,20 +197,15 @@ pub struct ContactSpec {
     /// contact springs on the lumped nodal masses they load, with the grid's own frequency (a
     /// Gershgorin bound, [`crate::mpm::stability`]; for `points = "material_points"` the point
     /// limit below, or where the ends in contact at the start are not flat); `"points"` the
-    /// lightest contact point's spring limit 2√(m_c/κ_c) (the default until the sixth session:
-    /// conservative, 1.4–2.3 × as many steps on B3–B6, since the springs act on nodes that
-    /// carry several points' mass); `"grid"` with the automatic penalty only the grid's (+16 %
-    /// in f_i, silently, on B4/G2 where that is 1.16 × the nodal bound; the run warns beyond the
-    /// default's step); `"matched"` the automatic penalty lowered where its springs would bind
-    /// the step, to the stiffest whose nodal bound does not, so that the step is the grid's
-    /// 0.5 h/c_p (0.74 × the penalty and 0.90 × the steps on the paper's B5/G4, see the README,
-    /// "Seventh session"; where the nodal bound does not apply, as `"nodal"`). An explicit
-    /// `penalty` always bounds the step (with `"grid"` and `"matched"` by the nodal bound).
+    /// lightest contact point's spring limit 2√(m_c/κ_c) (conservative: 1.4–2.3 × as many
+    /// steps on B3–B6, since the springs act on nodes that carry several points' mass). An
+    /// explicit `penalty` bounds the step as well. The values `"grid"` and `"matched"` are
+    /// refused with the reason ([`PenaltyBound::refusal`]).
     pub penalty_bound: PenaltyBound,
 }
 
 /// What bounds the automatic time step besides the grid (case key `contact.penalty_bound`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PenaltyBound {
     /// The contact springs on the lumped nodal masses (the default).
@@ -218,12 +213,49 @@ pub enum PenaltyBound {
     Nodal,
     /// The lightest contact point on its own spring (conservative).
     Points,
-    /// With the automatic penalty the grid alone (check it once against dt = 5e-9 s, see the
-    /// README).
-    Grid,
-    /// The automatic penalty lowered, where its springs would bound the step, to the stiffest
-    /// whose nodal bound does not ([`crate::shpb::model::matched_penalty`]): the step is the grid's.
-    Matched,
+}
+
+impl PenaltyBound {
+    /// The accepted values, as a case file writes them.
+    pub const NAMES: [&'static str; 2] = ["nodal", "points"];
+
+    /// The value named `name`, if it is accepted.
+    pub fn from_name(name: &str) -> Option<PenaltyBound> {
+        match name {
+            "nodal" => Some(PenaltyBound::Nodal),
+            "points" => Some(PenaltyBound::Points),
+            _ => None,
+        }
+    }
+
+    /// Why a value of `contact.penalty_bound` is refused: for the values that only gave a
+    /// faster step with a wrong answer, the measured error and what to use instead.
+    pub fn refusal(name: &str) -> String {
+        let instead = "use \"nodal\" (the default) or \"points\"; for a faster run, \
+                       specimen.symmetry = \"quarter\" gives the same forces on a quarter of \
+                       the points";
+        match name {
+            "grid" => format!(
+                "contact.penalty_bound = \"grid\" is not accepted: leaving the contact springs \
+                 out of the step's bound gives f_i +16 % on B4/G2 and +14 % on B5/G2; {instead}"
+            ),
+            "matched" => format!(
+                "contact.penalty_bound = \"matched\" is not accepted: its softer penalty is \
+                 another model, f_i −0.9 % on B5/G2, beyond the 0.5 % accuracy gate; {instead}"
+            ),
+            other => {
+                format!("contact.penalty_bound = {other:?} is not one of \"nodal\", \"points\"")
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PenaltyBound {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        PenaltyBound::from_name(&name)
+            .ok_or_else(|| serde::de::Error::custom(PenaltyBound::refusal(&name)))
+    }
 }
 
 impl Default for ContactSpec {

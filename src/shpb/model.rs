@@ -98,8 +98,7 @@ pub struct StableTimeStep {
     /// Penalty limit: by default the contact springs' bound on the nodal masses with the grid's
     /// frequency ([`crate::mpm::stability`]), or the lightest contact point on its spring
     /// ([`crate::mpm::ContactPoints::penalty_time_step`]; `contact.penalty_bound = "points"`,
-    /// and point contact); infinite where the springs do not bound the step
-    /// (`contact.penalty_bound = "grid"` with the automatic penalty).
+    /// and point contact).
     pub penalty: f64,
 }
 
@@ -116,22 +115,6 @@ pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
 /// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
 /// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
 pub const POINT_PENALTY_SAFETY: f64 = 0.5;
-
-/// The automatic `penalty` (N/m per point) whose springs' own nodal step is `springs` (s),
-/// lowered where those springs would bound the automatic step, with the springs' step then
-/// (`contact.penalty_bound = "matched"`): `safety = "auto"` takes
-/// [`CORNER_PENALTY_SAFETY`] × [`with_grid`]`(springs, grid)` against [`GRID_SAFETY`] × `grid`
-/// (`grid` = h/c_p, s), so the springs bind unless their step is at least
-/// `grid / √((CORNER_PENALTY_SAFETY / GRID_SAFETY)² − 1)`, 0.67 × `grid`; their frequency is
-/// linear in κ, so the penalty scales with the square of the ratio of the steps. Unchanged
-/// where the springs do not bind.
-pub fn matched_penalty(penalty: f64, springs: f64, grid: f64) -> (f64, f64) {
-    let needed = grid / ((CORNER_PENALTY_SAFETY / GRID_SAFETY).powi(2) - 1.0).sqrt();
-    if springs >= needed {
-        return (penalty, springs);
-    }
-    (penalty * (springs / needed).powi(2), needed)
-}
 
 impl StableTimeStep {
     /// The governing (smaller) limit, s.
@@ -239,30 +222,14 @@ fn spring_watch_warning(dt: f64, springs: f64, at: f64) -> String {
     format!(
         "at t = {} s the contact springs' stable step fell to {} s, below the step {} s ({} × \
          it): the springs in contact then bound the step more than those the step was chosen \
-         on (B4/G2 with penalty_bound = \"grid\": 1.05 × it, f_i +16 %; the default's step \
-         stays within 0.80-0.89 × it on B4/G2 and the paper's B5/G4): compare one run with a \
+         on (a step of 1.05 × it on B4/G2 gave f_i +16 %; the default's step stays within \
+         0.80-0.89 × it on B4/G2 and the paper's B5/G4): compare one run with a \
          smaller time.dt or time.safety",
         limits::approx(at),
         limits::approx(springs),
         limits::approx(dt),
         limits::approx(dt / springs)
     )
-}
-
-/// The warning for a step `dt` (s) of `contact.penalty_bound = "grid"` beyond the step the
-/// default takes, `safety` × `spring_limit` (the springs' nodal bound with the grid, s).
-fn spring_warning(dt: f64, spring_limit: f64, safety: f64) -> Option<String> {
-    (dt > safety * spring_limit * (1.0 + 1e-9)).then(|| {
-        format!(
-            "contact.penalty_bound = \"grid\": the step {} s is {} × the contact springs' \
-             stable step ({} s; the default penalty_bound = \"nodal\" takes {safety} × it); \
-             measured on the nodal bound within 0.1 % of dt = 5e-9 s up to 1.0 × it, but f_i \
-             +4.9 % at 1.11 × and +16 % at 1.16 × (B4/G2): compare one run with dt = 5e-9 s",
-            limits::approx(dt),
-            limits::approx(dt / spring_limit),
-            limits::approx(spring_limit)
-        )
-    })
 }
 
 impl ShpbModel {
@@ -301,7 +268,6 @@ impl ShpbModel {
         let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
         let points = case.contact.points;
         let grid_limit = spacing.min() / (modulus / density).sqrt();
-        let auto_penalty = case.contact.penalty.value().is_none();
         let stiff = case.contact.penalty.value().unwrap_or(modulus * size);
         check_size(&case.grid_spacing()?, whole_lo, hi, stiff, modulus * size, case)?;
         let springs = {
@@ -310,20 +276,9 @@ impl ShpbModel {
             let ends = (CONTACT_BAND * size, volume0 / height0);
             nodal_spring_step(&particles, &mut grid, &planes, (points, stiff), ends)
         };
-        let bound = case.contact.penalty_bound;
-        let (penalty, springs) = match springs {
-            Some(s) if bound == PenaltyBound::Matched && auto_penalty => {
-                let (penalty, s) = matched_penalty(stiff, s, grid_limit);
-                (penalty, Some(s))
-            }
-            _ => (stiff, springs),
-        };
-        let point_limit = points.penalty_time_step(m_min, penalty);
-        let nodal_limit = springs.map_or(point_limit, |s| with_grid(s, grid_limit));
-        // The springs bound the step unless the automatic penalty is left out of the bound.
-        let penalty_limit = match bound {
-            PenaltyBound::Grid if auto_penalty => f64::INFINITY,
-            PenaltyBound::Nodal | PenaltyBound::Grid | PenaltyBound::Matched => nodal_limit,
+        let point_limit = points.penalty_time_step(m_min, stiff);
+        let penalty_limit = match case.contact.penalty_bound {
+            PenaltyBound::Nodal => springs.map_or(point_limit, |s| with_grid(s, grid_limit)),
             PenaltyBound::Points => point_limit,
         };
         let stable_dt = StableTimeStep { grid: grid_limit, penalty: penalty_limit };
@@ -338,7 +293,7 @@ impl ShpbModel {
         check_cost(end, dt_target, particles.len())?;
         let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let dt = end / n_steps as f64;
-        let law = PenaltyLaw { penalty, friction: case.contact.friction };
+        let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
         let bars = bar_loading(case, measured, n_steps)?;
         let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
         let planes = shpb_planes(lo.y, hi.y, velocity);
@@ -353,11 +308,7 @@ impl ShpbModel {
             contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
         }
         solver.contact = Some(contact);
-        // Only a step the springs were left out of can exceed the springs' bound.
-        let springs = penalty_safety(case.time.safety, points);
-        let beyond = penalty_limit.is_infinite().then(|| spring_warning(dt, nodal_limit, springs));
-        let warnings = resolution_warning(size, spacing.min()).into_iter().chain(beyond.flatten());
-        let warnings = warnings.collect();
+        let warnings = resolution_warning(size, spacing.min()).into_iter().collect();
         Ok(ShpbModel {
             solver,
             area0: copies * volume0 / height0,

@@ -225,7 +225,9 @@ fn bad_case_values_are_refused_with_key_value_and_range() {
         run_case("penalty 1e6 × auto", "[contact]\npenalty = 1e14\n[time]\ndt = \"auto\"\n", &["contact.penalty", "1e14", "automatic penalty"]),
         run_case("safety 0", "[time]\nsafety = 0.0\n", &["time.safety", "= 0", "> 0"]),
         run_case("safety 2", "[time]\nsafety = 2.0\n", &["time.safety", "2", "<= 1"]),
-        run_case("penalty bound soft", "[contact]\npenalty_bound = \"soft\"\n", &["line", "soft", "`nodal`, `points`, `grid`, `matched`"]),
+        run_case("penalty bound soft", "[contact]\npenalty_bound = \"soft\"\n", &["line 9", "contact.penalty_bound", "\"soft\"", "\"nodal\", \"points\""]),
+        run_case("penalty bound grid: a faster wrong answer", "[contact]\npenalty_bound = \"grid\"\n", &["line 9", "contact.penalty_bound = \"grid\" is not accepted", "+16 %", "use \"nodal\"", "specimen.symmetry = \"quarter\""]),
+        run_case("penalty bound matched: another model", "[contact]\npenalty_bound = \"matched\"\n", &["line 9", "contact.penalty_bound = \"matched\" is not accepted", "0.5 % accuracy gate", "use \"nodal\""]),
         run_case("history interval 1 s", "[output]\nhistory_interval = 1.0\n", &["output.history_interval", "1", "loading.end_time"]),
         run_case("history interval 1.5e-12 s", "[output]\nhistory_interval = 1.5e-12\n", &["output.history_interval", "1.5e-12", "history rows"]),
         run_case("1 s of simulated time", "[loading]\nend_time = 1.0\n[time]\ndt = \"auto\"\n[output]\nhistory_interval = 1e-3\n", &["time steps", "1e7", "loading.end_time"]),
@@ -545,6 +547,7 @@ fn hostile_studies_are_refused_before_expanding() {
         sweep("1e6 cases", three_axes, &["{dir}/study.toml", "1000000 cases", "100 × 100 × 100", "100000"]),
         sweep("1e20 cases", overflow, &["{dir}/study.toml", "more than 2^64 cases", "100000"]),
         sweep("axis value out of range", "name = \"x\"\n[sweep]\n\"contact.friction\" = [0.1, 11.0]\n", &["{dir}/study.toml", "line 3", "contact.friction", "11"]),
+        sweep("a refused penalty bound on an axis", "name = \"x\"\n[sweep]\n\"contact.penalty_bound\" = [\"nodal\", \"grid\"]\n", &["{dir}/study.toml", "contact.penalty_bound = \"grid\" is not accepted", "use \"nodal\""]),
         sweep("base snapshots 1e12", "name = \"x\"\n[base.output]\nsnapshots = 1000000000000\n", &["study.toml", "output.snapshots", "1000000000000"]),
         sweep("range step 1e-300", "name = \"x\"\n[sweep]\n\"contact.friction\" = { start = 0.0, stop = 1.0, step = 1e-300 }\n", &["{dir}/study.toml", "line 3", "at most 10000"]),
         sweep(

@@ -335,7 +335,7 @@ fn friction_raises_the_force_and_barrels_the_specimen() {
     // Friction holds the faces back: the barrel grows with μ. Even at μ = 0 the faces spread
     // less than the middle (measured ratio 1.08 on B1): the contact acts on the material points,
     // half an element inside the faces, so the end layers carry less load and flow less (the
-    // paper's point contact; see the README).
+    // paper's point contact; see docs/contact.md).
     assert!(
         b_low > b0 && b_high > b_low + 0.05,
         "barrel does not grow with μ: {b0} {b_low} {b_high}"
@@ -385,7 +385,7 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_st
     // that carry several points' mass; the nodal bound (the default contact.penalty_bound =
     // "nodal") counts that mass, binds the step here, and its step gives the forces of
     // dt = 5e-9 s. (Beyond it, not in general: on B4/G2 at 1.11 × it f_i is 4.9 % high over the
-    // whole 150 µs; README, studies/nodal-bound.toml.)
+    // whole 150 µs; studies/numerics/nodal-bound.toml.)
     let mut fixed = fast_faces_case("B4");
     fixed.time.dt = AutoOr::Value(5e-9);
     let nodal = fast_faces_case("B4");
@@ -407,73 +407,28 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_st
     assert!((dt - 0.9 * limits.penalty).abs() < 1e-2 * dt, "{dt:e} s");
     assert!(dt < 0.5 * limits.grid, "{dt:e} s");
     assert!(dt > 1.7 * point_step, "{dt:e} s vs {point_step:e} s");
-    // Measured −0.24 %; the bound is issue 15's accuracy gate.
+    // Measured −0.24 %; the bound is the accuracy gate of `bench --solution` (0.5 %).
     let diff = (f / f_fixed - 1.0).abs();
     assert!(diff < 0.005, "f_i {f} N vs {f_fixed} N ({diff:e})");
 }
 
 #[test]
-fn matched_penalty_takes_the_grid_step_and_keeps_its_fixed_step_forces() {
-    // contact.penalty_bound = "matched" on B3/G2 (faces, 40 m/s): the automatic penalty is
-    // lowered until its springs' nodal bound no longer binds, so the step is the grid's
-    // 0.5 h/c_p; with that penalty the step gives the forces of dt = 5e-9 s (the springs are
-    // stable there). Against the stiff penalty it is a different model (README, "Seventh
-    // session": −0.32 % in f_i on B3/G2, −0.88 % on B5/G2 over 150 µs at 10.6 m/s).
-    let auto = fast_faces_case("B3");
-    let mut matched = auto.clone();
-    matched.contact.penalty_bound = PenaltyBound::Matched;
-    let mut fixed = matched.clone();
-    fixed.time.dt = AutoOr::Value(5e-9);
-    let (rows_fixed, m_fixed) = run_tail(&fixed, 1e-7);
-    let (rows, m) = run_tail(&matched, 1e-7);
-    let penalty = |m: &ShpbModel| m.solver.contact.as_ref().expect("contact").law.penalty;
-    let stiff = penalty(&build(&auto));
-    let (f_fixed, f) = (rows_fixed.last().expect("a row").f_i_N, rows.last().expect("a row").f_i_N);
-    let (dt, grid) = (m.solver.dt, m.stable_dt.grid);
-    eprintln!(
-        "matched penalty {:.3} × the automatic one; f_i {f_fixed:.1} N at 5e-9 s, {f:.1} N at \
-         {dt:e} s (grid limit {grid:e} s)",
-        penalty(&m) / stiff
-    );
-    assert_eq!(penalty(&m), penalty(&m_fixed), "the penalty does not depend on the step");
-    assert!(penalty(&m) < 0.9 * stiff, "lowered here: {} vs {stiff}", penalty(&m));
-    assert!((dt - 0.5 * grid).abs() < 1e-2 * dt, "{dt:e} s, not the grid's 0.5 × {grid:e} s");
-    let diff = (f / f_fixed - 1.0).abs();
-    assert!(diff < 0.005, "f_i {f} N vs {f_fixed} N ({diff:e})");
-}
-
-#[test]
-fn grid_bound_step_beyond_the_nodal_bound_is_warned_with_the_ratio() {
-    // With contact.penalty_bound = "grid" only the grid bounds the step: on B2/G2 that is within
-    // the default's step (0.9 × the springs' nodal bound: no warning), on B4/G2 1.16 × the
-    // nodal bound (f_i +16 %: warned, with the ratio).
+fn the_running_check_of_the_contact_springs_keeps_the_default_step_within_their_bound() {
+    // B4/G2 with face contact, where the springs' nodal bound binds the default step: every
+    // SPRING_CHECK_STEPS steps the run bounds the springs in contact then on the nodal masses
+    // then; once both ends hold springs the lowest is recorded, and the default's step (0.9 ×
+    // the start's bound) stays below it, so nothing is warned (measured 0.80 × the lowest).
     let mut case = small_case(0.1, 150e-6);
     case.grid.preset = "G2".into();
     case.contact.points = ContactPoints::Faces;
-    case.contact.penalty_bound = PenaltyBound::Grid;
-    case.specimen.mesh = "B2".into();
-    assert!(build(&case).warnings.is_empty());
     case.specimen.mesh = "B4".into();
-    let m = build(&case);
-    let mut nodal = case.clone();
-    nodal.contact.penalty_bound = PenaltyBound::Nodal;
-    let nodal_limit = build(&nodal).stable_dt.penalty;
-    let ratio = m.solver.dt / nodal_limit;
-    eprintln!("{:?}", m.warnings);
-    assert!(ratio > 1.1, "{ratio}");
-    let [w] = &m.warnings[..] else { panic!("one warning: {:?}", m.warnings) };
-    let said = format!("{} ×", shpb_study::limits::approx(ratio));
-    assert!(w.contains("contact.penalty_bound") && w.contains(&said), "{w}");
-    // The running check of the springs in contact (every SPRING_CHECK_STEPS steps) sees it too
-    // once both ends hold springs; the default's step stays within it.
-    for (mut m, beyond) in [(m, true), (build(&nodal), false)] {
-        for _ in 0..20 * model::SPRING_CHECK_STEPS {
-            m.step().expect("stable");
-        }
-        let lowest = m.spring_step.expect("springs in contact").lowest_s;
-        eprintln!("dt {:e} s, lowest springs' step {lowest:e} s, {:?}", m.solver.dt, m.warnings);
-        assert_eq!(m.solver.dt > lowest, beyond, "dt {:e} s, springs {lowest:e} s", m.solver.dt);
-        let warned = m.warnings.iter().any(|w| w.contains("contact springs' stable step fell"));
-        assert_eq!(warned, beyond, "{:?}", m.warnings);
+    let mut m = build(&case);
+    for _ in 0..20 * model::SPRING_CHECK_STEPS {
+        m.step().expect("stable");
     }
+    let lowest = m.spring_step.expect("springs in contact").lowest_s;
+    let ratio = m.solver.dt / lowest;
+    eprintln!("dt {:e} s, lowest springs' step {lowest:e} s ({ratio:.3} ×)", m.solver.dt);
+    assert!(ratio < 0.95, "dt {:e} s, springs {lowest:e} s", m.solver.dt);
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
 }
