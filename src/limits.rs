@@ -906,8 +906,8 @@ mod tests {
     }
 
     #[test]
-    fn docs_limits_md_and_readme_hold_the_current_tables() {
-        for file in ["docs/limits.md", "README.md"] {
+    fn docs_limits_md_holds_the_current_tables() {
+        for file in ["docs/limits.md"] {
             let path = format!("{}/{file}", env!("CARGO_MANIFEST_DIR"));
             let doc = std::fs::read_to_string(&path).expect("documentation file");
             assert!(

@@ -102,7 +102,7 @@ pub struct BenchArgs {
 }
 
 /// The accuracy gate of `--solution`: the final f_i and f_a of the dt = "auto" run within this
-/// fraction of the reference run's (issue 15).
+/// fraction of the reference run's.
 const SOLUTION_GATE: f64 = 0.005;
 
 /// Run `shpb-study bench`.

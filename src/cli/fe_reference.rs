@@ -14,8 +14,8 @@ use std::path::PathBuf;
 /// penalty contact and Coulomb friction on the top face and the side (which may fold onto it),
 /// loaded quasi-statically (the specimen's wave transit time is far below the loading time).
 /// Then runs CalculiX (`ccx -i fe` in DIR) and reads the platen's reaction and the surface
-/// displacements from fe.dat. The mesh and the model are described in the README ("Friction
-/// against a finite-element referee") together with the mesh study behind the default.
+/// displacements from fe.dat. The mesh and the model are described in docs/fe-referee.md
+/// together with the mesh study behind the default.
 ///
 /// Outputs in DIR: fe.inp (the deck), ccx.log (CalculiX's terminal output), fe.dat and fe.frd
 /// (CalculiX's results), fe_reference.csv with the columns

@@ -2,7 +2,7 @@
 //! into an axisymmetric CalculiX (`ccx`) deck, and CalculiX's `.dat` output turned back into
 //! the force on the incident surface and the barrel radius against the travel.
 //!
-//! The model (issue 19; README "Friction against a finite-element referee"):
+//! The model (docs/fe-referee.md):
 //! - the upper half of the specimen's cross-section, 0 ≤ r ≤ D/2, 0 ≤ y ≤ H/2, in CAX8R
 //!   elements (8-node quadratic, reduced integration, which does not lock under plastic
 //!   incompressibility), with the mid-plane y = 0 a symmetry plane (both platens carry the same
@@ -49,8 +49,9 @@ pub const TABLE_POINTS: usize = 301;
 /// reaches about 0.5 on average and up to about 1.5 in the shear bands of a high-friction
 /// specimen).
 pub const TABLE_MAX_STRAIN: f64 = 3.0;
-/// The default number of elements across the radius: a mesh of the README's mesh study whose
-/// refinement changes the final force at μ = 0.35 by less than 0.5 % (8 → 16: 0.1 %).
+/// The default number of elements across the radius: a mesh of the mesh study
+/// (docs/fe-referee.md) whose refinement changes the final force at μ = 0.35 by less than
+/// 0.5 % (8 → 16: 0.1 %).
 pub const DEFAULT_RADIAL_ELEMENTS: usize = 16;
 /// The default grading of the mesh toward the rim (largest over smallest element): uniform,
 /// the mesh of the mesh study.

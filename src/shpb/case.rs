@@ -296,8 +296,8 @@ pub struct OutputSpec {
     /// Number of VTU snapshots over the run (0 = none).
     pub snapshots: usize,
     /// How snapshots store their arrays: `"binary"` (default: zlib-compressed raw values) or
-    /// `"ascii"` (text). Left out of the written case when it is the default, so that case ids
-    /// of cases that do not set it stay as they were before the key existed.
+    /// `"ascii"` (text). Left out of the written case when it is the default, so that the case
+    /// id of a case that does not set it does not depend on it.
     #[serde(skip_serializing_if = "VtuFormat::is_binary")]
     pub vtu: VtuFormat,
 }

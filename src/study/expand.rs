@@ -158,8 +158,8 @@ fn swept_paths(spec: &StudySpec) -> Vec<String> {
 /// content (its FNV-1a hash), not by its path, so the id does not depend on how the study path
 /// was typed or where its folder is; so does a measured incident pulse file. The rig tables
 /// (`bars`, `gauges`, `striker`, `filter`, `pulse`) and `loading.kind` do not enter a
-/// velocity-loaded case's run, and are left out of its id: ids made before the virtual SHPB
-/// existed stay valid.
+/// velocity-loaded case's run, and are left out of its id: a velocity-loaded case's id does
+/// not depend on a rig it does not use.
 pub fn case_id(case: &Case) -> String {
     let mut tree = case_tree(case);
     for pointer in ["/specimen/mesh", "/loading/incident_pulse"] {

@@ -1,4 +1,4 @@
-//! Calibration through the model (`calibrate --model`, issue 13): targets made by the tool
+//! Calibration through the model (`calibrate --model`): targets made by the tool
 //! itself on a fast case (B0 on G1, 20 µs at 40 m/s, dt auto: about 0.5 s a run) are fitted from
 //! starts 10–30 % away. Noise-free, the fit recovers the parameters within 0.5 %; with 1 % noise
 //! within three of its own standard errors, friction jointly with hardening from f_i and f_a;

@@ -19,7 +19,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 #[test]
-fn empty_file_is_the_paper_case_with_corner_contact_and_paper_studies_use_points() {
+fn empty_file_is_the_paper_case_with_face_contact_and_paper_studies_use_points() {
     let dir = tmp("empty");
     let empty = Case::from_path(&write(&dir, "empty.toml", "")).expect("empty case");
     let c = &empty;

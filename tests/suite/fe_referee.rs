@@ -121,7 +121,7 @@ fn friction_force_and_barrel_agree_with_the_referee() {
         last.f_i_N,
         radius / r0 - 1.0
     );
-    // The tolerance (README, "Friction against a finite-element referee"): the referee's 8-element
+    // The tolerance (docs/fe-referee.md): the referee's 8-element
     // mesh is within 0.1 % of its 16-element mesh and within 0.4 % of its own 100-increment run,
     // and 1.3 % below the J2 force without friction (the Cauchy against the Kirchhoff yield
     // stress); face contact on B3/G3 is within 0.8 % of the 100-increment referee at every μ

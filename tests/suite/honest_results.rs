@@ -1,4 +1,4 @@
-//! Honest results (issue 10): tables never believe a folder whose files disagree, an
+//! Honest results: tables never believe a folder whose files disagree, an
 //! interrupted sweep leaves no stale tables, a run never mixes its outputs with an earlier
 //! run's, names stay inside results/, output errors come before any work, and mesh paths are
 //! resolved once with case ids that do not depend on how the study path was typed.

@@ -1,4 +1,4 @@
-//! Hostile but realistic input (issue 10): every bad value, file or flag makes the CLI exit with
+//! Hostile but realistic input: every bad value, file or flag makes the CLI exit with
 //! code 2 within seconds, without a panic or a signal, and its message names the key (or file
 //! and line) and the offending value. The limits come from `src/limits.rs` / docs/limits.md.
 //!

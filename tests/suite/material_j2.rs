@@ -1,6 +1,6 @@
 //! The 3D finite J2 update (Eq. 9–13): objectivity, exactness on coaxial paths, dissipation,
 //! quadratic local convergence, the radial Hencky return, parameter validation — for the
-//! paper's law and, where marked, for the rate- and temperature-dependent law of issue 14.
+//! paper's law and, where marked, for the rate- and temperature-dependent law (docs/rate-law.md).
 
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Vector3};
 use shpb_study::material::{

@@ -1,8 +1,8 @@
-//! The paper's law is unchanged by the rate and thermal extension (issue 14):
-//! - without the new keys, the stress update and an MPM run reproduce the values the code
-//!   produced before the extension existed (tests/fixtures/paper_law_bits.csv, written by this
-//!   file's `sequence` and `forces` at commit 5211057, the last commit without it): bit for bit
-//!   until the fifth session, to round-off since its faster start of the return;
+//! The paper's law is untouched by the rate and thermal factors:
+//! - without the rate and thermal keys, the stress update and an MPM run reproduce the values of
+//!   an implementation of the paper's law alone (tests/fixtures/paper_law_bits.csv, written by
+//!   this file's `sequence` and `forces` at commit 5211057) to round-off: the return starts from
+//!   the radial guess with m·D·m and converges to the same answer with other round-off;
 //! - with the rate factor on but neutral (Johnson–Cook C = 0, Cowper–Symonds D → ∞), the
 //!   uniaxial driver and an MPM run agree with the paper's law to round-off (their return
 //!   starts from another initial guess, so not bit for bit).
@@ -18,7 +18,7 @@ use shpb_study::shpb::{Case, HistoryRow};
 
 /// Bound on the deviation of the stress updates from the fixture, relative to each step's largest
 /// entry: the return converges to 1e-13 in strain (about 3e-11 of an elastic strain), and the
-/// spectral decomposition to round-off, from another start since the fifth session (the radial
+/// spectral decomposition to round-off, from another start than the fixture's (the radial
 /// guess with m·D·m, the last step's eigenvectors), so the same answer with other round-off.
 const STRESS_ROUND_OFF: f64 = 1e-10; // measured 9.6e-12
 /// The same for the forces of the MPM run (3000 steps, each carrying the round-off on).
@@ -60,11 +60,10 @@ fn forces(material: &MaterialParams) -> Vec<(usize, HistoryRow)> {
     case.grid.preset = "G2".into();
     case.loading.end_time = 30e-6;
     case.time.dt = AutoOr::Auto(AutoKeyword::Auto);
-    // The safety factor the fixture was written with (main's default became "auto" since).
+    // The fixture's run: safety 0.5, corner contact, the step bound by the lightest corner
+    // spring (each differs from today's default, see CHANGELOG.md).
     case.time.safety = AutoOr::Value(0.5);
-    // And the contact it was written with (the default became face contact since).
     case.contact.points = ContactPoints::Corners;
-    // And the step bound by the corner springs (later the grid alone bounds it).
     case.contact.penalty_bound = PenaltyBound::Points;
     case.material = material.clone();
     let mesh =
@@ -100,7 +99,7 @@ fn fixture(kind: &str) -> Vec<(usize, Vec<f64>)> {
 }
 
 #[test]
-fn paper_law_stress_updates_match_the_values_before_the_extension_to_round_off() {
+fn paper_law_stress_updates_match_the_stored_fixture_to_round_off() {
     let expected = fixture("tau_alpha");
     let got = sequence(&MaterialParams::default());
     assert_eq!(expected.len(), 320);
@@ -113,7 +112,7 @@ fn paper_law_stress_updates_match_the_values_before_the_extension_to_round_off()
 }
 
 #[test]
-fn paper_law_mpm_forces_match_the_values_before_the_extension_to_round_off() {
+fn paper_law_mpm_forces_match_the_stored_fixture_to_round_off() {
     let expected = fixture("forces");
     let got = forces(&MaterialParams::default());
     assert_eq!(expected.len(), got.len());

@@ -1,4 +1,4 @@
-//! The rate- and temperature-dependent law (issue 14) against independent answers.
+//! The rate- and temperature-dependent law against independent answers.
 //!
 //! - Constant-rate uniaxial curves against an independent solution of the uniaxial
 //!   conditions: along the coaxial path the state is fixed by the axial log strain `e_a`, the

@@ -134,7 +134,7 @@ fn a_dispersed_pulse_is_corrected_back_within_1_percent() {
     println!("1 m of dispersion changes the pulse by {spread:.3} of its peak; corrected back {residue:.2e}");
     // The 3 µs ramps disperse visibly over 1 m of a 14 mm bar (Pochhammer–Chree ringing)...
     assert!(spread > 0.05, "{spread}");
-    // ...and the correction undoes it (the issue asks for 1 % of the peak).
+    // ...and the correction undoes it (asserted 1 % of the peak).
     assert!(residue < 0.01, "{residue}");
     // The front spreads like an Airy function over τ = (3 z ν² a² / (4 c0³))^(1/3) (Love's
     // long-wave dispersion k = ω/c0 (1 + ν² a² ω² / (4 c0²)), z = 1 m: τ ≈ 2.8 µs) around the

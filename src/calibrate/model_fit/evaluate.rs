@@ -240,7 +240,7 @@ impl<'a> Evaluator<'a> {
     /// The noise level of the run at `u`: the RMS difference of its residuals between the
     /// evaluation (run by the engine with `cores` threads, as a lone case is) and a run of the
     /// same case with another thread count, into `dir/noise/cases/<id>/`. Only the summation
-    /// order of the particle-to-grid transfer differs between the two (see the README on
+    /// order of the particle-to-grid transfer differs between the two (see docs/performance.md on
     /// determinism), so the difference is the round-off noise the run itself amplifies.
     pub fn noise(&self, u: &[f64]) -> Result<f64, ModelFitError> {
         let reference = self.evaluate(&[u.to_vec()])?;

@@ -11,7 +11,7 @@
 //!   start: it works in `v` with `u = M v`, `M = (JᵀJ/N)^(−1/2)` of the start (same floor), so
 //!   that its first step is the Gauss–Newton step and its quasi-Newton updates learn the rest.
 //!   Measured on B1/G2 it needs 16 iterations and 87 runs where Gauss–Newton needs 4 and 26
-//!   (README).
+//!   (docs/calibration.md).
 //!
 //! Failures: a run that fails (unstable) or a point outside the model (μ < 0) has cost +inf, so
 //! the Armijo test rejects it and the line search halves its step; the point is recorded with
