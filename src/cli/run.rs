@@ -17,8 +17,9 @@ use std::time::Instant;
 /// rim) and points = "material_points" is the paper's contact of the domain centroids, which
 /// studies/paper.toml sets. [specimen] symmetry = "quarter" (or "half") computes a quarter of
 /// the specimen on mirror planes through its axis: the whole specimen's forces to round-off
-/// with a quarter of the points, about 5 × faster (meshes B1, B2, B3, B5, B6). See
-/// studies/paper.toml for every key with its unit.
+/// with a quarter of the points, about 5 × faster (meshes B1, B2, B3, B5, B6).
+/// docs/case-file.md lists every key with its unit, default and allowed range;
+/// studies/paper.toml is a case file that sets every key.
 ///
 /// Outputs in DIR: history.csv (time_s, f_i_N, f_t_N, f_a_N, displacement_m, height_m,
 /// kinetic_energy_J, max_radius_m, elastic_energy_J, plastic_dissipation_J, contact_energy_J,

@@ -71,3 +71,7 @@ mod study_errors;
 mod study_expand;
 mod study_run;
 mod study_solver;
+
+// Documentation: docs/case-file.md against the case file's keys, defaults and ranges, the
+// `--help` texts against it, and the tutorial's commands run as written.
+mod docs;

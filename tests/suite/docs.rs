@@ -1,0 +1,282 @@
+//! The documentation agrees with the program: docs/case-file.md lists every key the case file
+//! accepts with the code's default and range, and the `--help` texts name only keys and values
+//! that the table lists.
+
+use shpb_study::limits::{Range, CASE_RANGES, SETUP_RANGES};
+use shpb_study::shpb::case::{parse_text, Case, Format};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// One row of the key table: key, unit, default, allowed, why.
+struct Row {
+    key: String,
+    unit: String,
+    default: String,
+    allowed: String,
+    why: String,
+}
+
+/// The text of a file of the repository.
+fn repo_file(path: &str) -> String {
+    let full = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{}: {e}", full.display()))
+}
+
+/// The rows of the key table of docs/case-file.md.
+fn case_file_rows() -> Vec<Row> {
+    let text = repo_file("docs/case-file.md");
+    let header = "| key | unit | default | allowed | why you would set it |";
+    let start = text.find(header).expect("docs/case-file.md has the key table");
+    text[start..]
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|line| {
+            let cells: Vec<&str> =
+                line.trim().trim_matches('|').split(" | ").map(str::trim).collect();
+            let [key, unit, default, allowed, why] = cells[..] else {
+                panic!("a row of five cells: {line}")
+            };
+            Row {
+                key: key.trim_matches('`').to_string(),
+                unit: unit.into(),
+                default: default.into(),
+                allowed: allowed.into(),
+                why: why.into(),
+            }
+        })
+        .collect()
+}
+
+/// A case file that sets `key` (dotted) to the TOML value `value`.
+fn case_text(key: &str, value: &str) -> String {
+    match key.split_once('.') {
+        Some((table, leaf)) => format!("[{table}]\n{leaf} = {value}\n"),
+        None => format!("{key} = {value}\n"),
+    }
+}
+
+/// Parse a case file's text (syntax and types only, as the first step of every command).
+fn parse(text: &str) -> Result<Case, String> {
+    parse_text::<Case>(text, Path::new("probe.toml"), Format::Toml).map_err(|e| e.to_string())
+}
+
+/// The names in backticks after "expected" in a parser message, without the probe itself.
+fn expected_names(message: &str) -> Vec<String> {
+    let Some((_, list)) = message.split_once("expected") else { return Vec::new() };
+    // The message quotes the offending line last: "... (in `line`)".
+    let list = list.split(" (in `").next().unwrap_or(list);
+    list.split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|name| !name.contains("__probe__"))
+        .map(String::from)
+        .collect()
+}
+
+/// Every key the case file accepts, as the parser lists them: the top-level names, and for each
+/// table the names it lists when given a key it does not know.
+fn accepted_keys() -> BTreeSet<String> {
+    let top = parse("__probe__ = 1\n").expect_err("an unknown key is refused");
+    let mut keys = BTreeSet::new();
+    for name in expected_names(&top) {
+        let leaves = expected_names(&parse(&format!("[{name}]\n__probe__ = 1\n")).unwrap_err());
+        if leaves.is_empty() {
+            keys.insert(name);
+        } else {
+            keys.extend(leaves.into_iter().map(|leaf| format!("{name}.{leaf}")));
+        }
+    }
+    keys
+}
+
+/// The code's range of each key, by the key's name.
+fn ranges() -> BTreeMap<&'static str, Range> {
+    let mut map = BTreeMap::new();
+    for range in CASE_RANGES.iter().chain(SETUP_RANGES.iter()) {
+        for key in range.key.split(", ") {
+            map.entry(key).or_insert(*range);
+        }
+    }
+    map
+}
+
+/// The values a cell lists: each `"name"`, `true` or `false` in backticks.
+fn listed_values(cell: &str) -> Vec<String> {
+    cell.split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|v| {
+            (v.len() > 1 && v.starts_with('"') && v.ends_with('"')) || *v == "true" || *v == "false"
+        })
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn case_file_md_lists_every_key_with_its_default_and_range() {
+    let rows = case_file_rows();
+    let documented: BTreeSet<String> = rows.iter().map(|r| r.key.clone()).collect();
+    assert_eq!(documented.len(), rows.len(), "a key listed twice");
+    let accepted = accepted_keys();
+    assert!(accepted.len() > 60, "the probe found the keys: {accepted:?}");
+    let missing: Vec<_> = accepted.difference(&documented).collect();
+    let unknown: Vec<_> = documented.difference(&accepted).collect();
+    assert!(
+        missing.is_empty(),
+        "keys the case file accepts but docs/case-file.md lacks: {missing:?}"
+    );
+    assert!(
+        unknown.is_empty(),
+        "keys docs/case-file.md lists but the case file refuses: {unknown:?}"
+    );
+    let ranges = ranges();
+    let empty = Case::default();
+    for row in &rows {
+        let key = &row.key;
+        assert!(!row.why.is_empty() && !row.unit.is_empty(), "{key}: unit and reason");
+        // The default: setting the key to it gives the empty file's case.
+        match row.default.as_str() {
+            "unset" => {
+                let err = parse(&case_text(key, "{}")).expect_err("a table is no value here");
+                assert!(!err.contains("unknown field"), "{key}: {err}");
+            }
+            cell => {
+                let value = cell.strip_prefix('`').and_then(|c| c.strip_suffix('`'));
+                let value = value.unwrap_or_else(|| panic!("{key}: default {cell} in backticks"));
+                let case = parse(&case_text(key, value)).unwrap_or_else(|e| panic!("{key}: {e}"));
+                assert_eq!(case, empty, "{key} = {value} is not the default");
+            }
+        }
+        // The range the code checks, with its unit.
+        if let Some(range) = ranges.get(key.as_str()) {
+            assert_eq!(row.unit, range.unit, "{key}: unit");
+            assert!(
+                row.allowed.contains(&range.bounds()),
+                "{key}: {} lacks {}",
+                row.allowed,
+                range.bounds()
+            );
+        }
+        // Every value listed is accepted; a value the parser lists is listed.
+        for value in listed_values(&row.allowed) {
+            parse(&case_text(key, &value)).unwrap_or_else(|e| panic!("{key} = {value}: {e}"));
+        }
+        if let Err(err) = parse(&case_text(key, "\"__probe__\"")) {
+            let names = if err.contains("unknown variant") {
+                expected_names(&err)
+            } else if let Some((_, list)) = err.split_once("is not one of") {
+                let list = list.split(" (in `").next().unwrap_or(list);
+                list.split('"').skip(1).step_by(2).map(String::from).collect()
+            } else {
+                Vec::new()
+            };
+            for name in names {
+                assert!(row.allowed.contains(&format!("`\"{name}\"`")), "{key}: {name} not listed");
+            }
+        }
+    }
+}
+
+/// A key a `--help` text names: a dotted `table.key` path, or a bare `key = "value"` with the
+/// last `[table]` named before it, and the value it gives, if any.
+struct HelpKey {
+    table: Option<String>,
+    key: String,
+    value: Option<String>,
+}
+
+/// The case keys a `--help` text names.
+fn keys_in_help(text: &str) -> Vec<HelpKey> {
+    const TABLES: [&str; 12] = [
+        "specimen", "grid", "material", "loading", "contact", "time", "output", "bars", "gauges",
+        "striker", "filter", "pulse",
+    ];
+    const FILES: [&str; 10] =
+        ["png", "pvd", "vtu", "csv", "json", "toml", "md", "rs", "parquet", "html"];
+    let words: Vec<&str> = text.split_whitespace().collect();
+    let mut table: Option<String> = None;
+    let mut found = Vec::new();
+    for (i, raw) in words.iter().enumerate() {
+        let keep = |c: char| c.is_alphanumeric() || "_.[]".contains(c);
+        let word = raw.trim_matches(|c: char| !keep(c));
+        if let Some(name) = word.strip_prefix('[').and_then(|w| w.strip_suffix(']')) {
+            table = TABLES.contains(&name).then(|| name.to_string());
+            continue;
+        }
+        let value = (words.get(i + 1) == Some(&"="))
+            .then(|| words.get(i + 2).map(|v| v.trim_end_matches([',', ';', ')', ':', '.'])))
+            .flatten()
+            .filter(|v| v.len() > 1 && v.starts_with('"') && v.ends_with('"'))
+            .map(String::from);
+        match word.split_once('.') {
+            Some((t, leaf))
+                if TABLES.contains(&t) && !leaf.is_empty() && !FILES.contains(&leaf) =>
+            {
+                found.push(HelpKey { table: None, key: word.to_string(), value });
+            }
+            None if value.is_some() && word.chars().all(|c| c.is_ascii_lowercase() || c == '_') => {
+                found.push(HelpKey { table: table.clone(), key: word.to_string(), value });
+            }
+            _ => {}
+        }
+    }
+    found
+}
+
+#[test]
+fn help_texts_name_only_documented_keys_and_values() {
+    let rows = case_file_rows();
+    let by_key: BTreeMap<&str, &Row> = rows.iter().map(|r| (r.key.as_str(), r)).collect();
+    let mut checked = 0;
+    for command in ["run", "sweep", "calibrate", "analyze", "bench", "fe-reference", "mesh"] {
+        let (code, help) = crate::common::shpb_study(&[command, "--help"]);
+        assert_eq!(code, 0, "{command} --help: {help}");
+        for found in keys_in_help(&help) {
+            // A bare key belongs to the table named before it, else to the one table that has it.
+            let dotted = match &found.table {
+                None if found.key.contains('.') => Some(found.key.clone()),
+                table => table
+                    .as_ref()
+                    .map(|t| format!("{t}.{}", found.key))
+                    .filter(|k| by_key.contains_key(k.as_str()))
+                    .or_else(|| {
+                        let suffix = format!(".{}", found.key);
+                        let mut rows = by_key.keys().filter(|k| k.ends_with(&suffix));
+                        let only = rows.next().map(|k| k.to_string());
+                        if rows.next().is_some() {
+                            None
+                        } else {
+                            only
+                        }
+                    }),
+            };
+            // A bare key before any table that no table has is not a case key (a study's `base`).
+            if dotted.is_none() && found.table.is_none() {
+                continue;
+            }
+            let key = dotted.unwrap_or_else(|| found.key.clone());
+            let row = by_key.get(key.as_str()).unwrap_or_else(|| {
+                panic!("`{command} --help` names {key}, which docs/case-file.md lacks")
+            });
+            // Values are checked where the table lists them (not for names and file paths).
+            let enumerated = !listed_values(&row.allowed).is_empty();
+            if let Some(value) =
+                found.value.as_ref().filter(|v| enumerated && !v.contains(['/', '.']))
+            {
+                let listed = row.allowed.contains(&format!("`{value}`"))
+                    || row.default == format!("`{value}`");
+                assert!(
+                    listed,
+                    "`{command} --help`: {key} = {value}, not in docs/case-file.md: {}",
+                    row.allowed
+                );
+            }
+            checked += 1;
+        }
+    }
+    eprintln!("{checked} mentions of case keys checked");
+    // Measured: 29 mentions (run names contact.points and its three values, specimen.symmetry,
+    // loading.kind; sweep its example paths; bench and fe-reference their keys).
+    assert!(checked >= 10, "the help texts name case keys: {checked} found");
+}
