@@ -907,15 +907,13 @@ mod tests {
 
     #[test]
     fn docs_limits_md_holds_the_current_tables() {
-        for file in ["docs/limits.md"] {
-            let path = format!("{}/{file}", env!("CARGO_MANIFEST_DIR"));
-            let doc = std::fs::read_to_string(&path).expect("documentation file");
-            assert!(
-                doc.contains(&markdown_tables()),
-                "{file} is out of date; paste limits::markdown_tables() into it:\n{}",
-                markdown_tables()
-            );
-        }
+        let path = format!("{}/docs/limits.md", env!("CARGO_MANIFEST_DIR"));
+        let doc = std::fs::read_to_string(&path).expect("documentation file");
+        assert!(
+            doc.contains(&markdown_tables()),
+            "docs/limits.md is out of date; paste limits::markdown_tables() into it:\n{}",
+            markdown_tables()
+        );
     }
 
     #[test]

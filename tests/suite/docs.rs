@@ -280,3 +280,80 @@ fn help_texts_name_only_documented_keys_and_values() {
     // loading.kind; sweep its example paths; bench and fe-reference their keys).
     assert!(checked >= 10, "the help texts name case keys: {checked} found");
 }
+
+/// The `sh` blocks of a markdown text, in order.
+fn sh_blocks(text: &str) -> Vec<String> {
+    let mut blocks = Vec::new();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        match (&mut current, line.trim_end()) {
+            (None, "```sh") => current = Some(String::new()),
+            (Some(block), "```") => {
+                blocks.push(std::mem::take(block));
+                current = None;
+            }
+            (Some(block), _) => {
+                block.push_str(line);
+                block.push('\n');
+            }
+            (None, _) => {}
+        }
+    }
+    blocks
+}
+
+#[test]
+fn the_tutorial_runs_as_written() {
+    // Each sh block of docs/tutorial.md in turn, with bash -eu -o pipefail, in a fresh folder
+    // that has the repository's studies/ and the built shpb-study first on the PATH; then the
+    // outputs the text tells the reader to open exist, and the model fit found the truth it
+    // states (saturation stress 1.1e9 Pa, hardening 1.4e9 Pa; measured 1.5e-9 and 1.1e-8
+    // relative after 3 iterations, 13 runs, about 15 s on 2 cores).
+    let blocks = sh_blocks(&repo_file("docs/tutorial.md"));
+    assert!(blocks.len() >= 5, "the tutorial's sh blocks: {}", blocks.len());
+    let dir = std::env::temp_dir().join(format!("shpb_tutorial_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+    std::os::unix::fs::symlink(&studies, dir.join("studies")).expect("studies/ in the folder");
+    let bin = Path::new(env!("CARGO_BIN_EXE_shpb-study")).parent().expect("the binary's folder");
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    for (i, block) in blocks.iter().enumerate() {
+        let out = std::process::Command::new("bash")
+            .args(["-eu", "-o", "pipefail", "-c", block])
+            .current_dir(&dir)
+            .env("PATH", &path)
+            .output()
+            .expect("bash runs");
+        let text = String::from_utf8_lossy(&out.stdout) + String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success(),
+            "sh block {} of docs/tutorial.md failed:\n{block}\n{text}",
+            i + 1
+        );
+    }
+    for file in [
+        "lab/signals.csv",
+        "lab/forces.png",
+        "lab/analysis.png",
+        "analysis/stress_strain.png",
+        "analysis/summary.csv",
+        "example/stress_strain.csv",
+        "curve-fit/fit.toml",
+        "curve-fit/fit.png",
+        "model-fit/fit.toml",
+        "model-fit/uncertainty.toml",
+        "model-fit/iterations.csv",
+        "model-fit/fit.png",
+    ] {
+        assert!(dir.join(file).is_file(), "the tutorial opens {file}, which is missing");
+    }
+    let fit: toml::Value =
+        toml::from_str(&std::fs::read_to_string(dir.join("model-fit/fit.toml")).unwrap())
+            .expect("fit.toml is TOML");
+    for (key, truth) in [("saturation_stress", 1.1e9), ("linear_hardening", 1.4e9)] {
+        let value = fit["material"][key].as_float().expect("a number");
+        assert!((value / truth - 1.0).abs() < 1e-7, "{key} = {value}, not {truth}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
