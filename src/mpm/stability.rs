@@ -12,9 +12,9 @@
 //! the springs'. [`with_grid`] adds in their place the grid's CFL frequency `2 c_p / h` (the
 //! step `h / c_p`), in squares: `Δt = 2 / √(ω_max² + (2 c_p / h)²)`. That term is the usual
 //! estimate, not a bound, for MPM (the grid alone keeps a factor 0.5 on it), so the combined
-//! step is a measured rule rather than a theorem: on the SHPB model (studies/nodal-bound.toml)
-//! it separates what was measured, within 0.1 % of dt = 5e-9 s up to 1.006 × it, +0.2 % at
-//! 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
+//! step is a measured rule rather than a theorem: on the SHPB model
+//! (studies/numerics/nodal-bound.toml) it separates what was measured, within 0.1 % of
+//! dt = 5e-9 s up to 1.006 × it, +0.2 % at 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
 
 use super::contact::{Contact, ContactPoints, RigidPlane};
 use super::grid::{Cell, Grid};

@@ -277,7 +277,8 @@ pub struct TimeSpec {
     pub dt: AutoOr<f64>,
     /// Safety factor on the stable time step for `dt = "auto"`, in (0, 1]: a number multiplies
     /// the smaller of the grid and penalty limits; `"auto"` (the default) takes each limit with
-    /// the factor `studies/stability.toml` justifies ([`crate::shpb::model::StableTimeStep::step`]).
+    /// the factor `studies/numerics/stability.toml` justifies
+    /// ([`crate::shpb::model::StableTimeStep::step`]).
     pub safety: AutoOr<f64>,
 }
 

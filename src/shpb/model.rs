@@ -103,14 +103,16 @@ pub struct StableTimeStep {
 }
 
 /// Safety factor on the grid limit for `safety = "auto"`: the grid CFL estimate h/c_p is not a
-/// bound for MPM; at 0.9 of it grid-bound cases fail or drift (studies/stability.toml, B0–B2 on
-/// G5: a return map that does not converge, −2.4 % in f_i) while 0.5 is stable everywhere.
+/// bound for MPM; at 0.9 of it grid-bound cases fail or drift
+/// (studies/numerics/stability-meshes.toml, B0–B2 on G5: a return map that does not converge,
+/// −2.4 % in f_i) while 0.5 is stable everywhere.
 pub const GRID_SAFETY: f64 = 0.5;
 /// Safety factor on the penalty limit for face or corner contact and `safety = "auto"`: 0.9 of
 /// the nodal bound (the default) is within 0.07 % of dt = 5e-9 s on B3–B6, and 1.0 × on B3–B5/G2
-/// too, where 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/nodal-bound.toml); 0.9 of the point limit
-/// 2√(m/κ) is within 0.04 % on B0–B5 (studies/stability.toml, corners), stable up to 1.0 on
-/// B3/G3 and B5/G4; with faces (the same spring per mass) within 0.08 % of 0.5 on B0–B2/G2.
+/// too, where 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/numerics/nodal-bound.toml); 0.9
+/// of the point limit 2√(m/κ) is within 0.04 % on B0–B5 (studies/numerics/stability.toml,
+/// corners), stable up to 1.0 on B3/G3 and B5/G4; with faces (the same spring per mass) within
+/// 0.08 % of 0.5 on B0–B2/G2.
 pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
 /// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
 /// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.

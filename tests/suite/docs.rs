@@ -357,3 +357,75 @@ fn the_tutorial_runs_as_written() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn every_shipped_study_expands_and_opens_with_its_header() {
+    // The user studies open with what they show, how long they take, how to run them and what
+    // to open; the numerics experiments with what they decide; every one expands.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+    // Case and material files, not studies.
+    let not_studies = ["paper.toml", "multi-rate.toml"];
+    let mut count = 0;
+    for (folder, first) in [("", "# What it shows:"), ("numerics", "# Decides:")] {
+        let dir = root.join(folder);
+        let mut files: Vec<_> = std::fs::read_dir(&dir)
+            .expect("studies/")
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        for path in files {
+            let text = std::fs::read_to_string(&path).expect("study file");
+            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+            assert!(text.starts_with(first), "{} opens with {first:?}", path.display());
+            for line in ["# How long:", "# Run:", "# Open:"] {
+                assert!(text.contains(line), "{} has {line:?}", path.display());
+            }
+            if not_studies.contains(&name) {
+                continue;
+            }
+            let spec = shpb_study::study::StudySpec::from_path(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let cases = shpb_study::study::expand(&spec).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!cases.is_empty(), "{}", path.display());
+            count += 1;
+        }
+    }
+    assert!(count >= 12, "{count} studies expanded");
+}
+
+#[test]
+fn the_study_paths_the_text_names_exist() {
+    // Every studies/... file named in README.md, docs/ and studies/ is there.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut texts = vec![("README.md".to_string(), repo_file("README.md"))];
+    for folder in ["docs", "studies", "studies/numerics"] {
+        for entry in std::fs::read_dir(root.join(folder)).expect("folder").flatten() {
+            let path = entry.path();
+            if path.extension().is_some_and(|e| e == "md" || e == "toml") {
+                let name = path.strip_prefix(root).unwrap_or(&path).display().to_string();
+                texts.push((name, std::fs::read_to_string(&path).expect("text")));
+            }
+        }
+    }
+    let mut checked = 0;
+    for (file, text) in &texts {
+        for (i, _) in text.match_indices("studies/") {
+            let rest = &text[i..];
+            let end = rest
+                .find(|c: char| !(c.is_alphanumeric() || "/._-".contains(c)))
+                .unwrap_or(rest.len());
+            let path = rest[..end].trim_end_matches(['.', '/']);
+            let named = path.ends_with(".toml")
+                || path.ends_with(".csv")
+                || path.ends_with(".md")
+                || path.ends_with(".yaml");
+            if named && !path.contains("NAME") {
+                assert!(root.join(path).is_file(), "{file} names {path}, which does not exist");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 20, "{checked} paths checked");
+}
