@@ -1,7 +1,11 @@
-//! Regenerate the records of the small campaign `studies/campaign/` with the tool itself:
+//! Regenerate the records of the small campaign `studies/campaign/` with the tool itself, or
+//! write the campaign benchmark (the same three shots on the paper's B5/G4, quarter model):
 //!
 //! ```text
 //! cargo run --release --example make_campaign
+//! cargo run --release --example make_campaign -- --benchmark
+//! /usr/bin/time shpb-study calibrate --campaign results/campaign-benchmark/campaign.toml -j 2 \
+//!     -o results/campaign-benchmark/fit
 //! ```
 //!
 //! The truth is each shot's case file (studies/campaign/shot-*.toml) with Table 1's Eq. 10
@@ -9,6 +13,8 @@
 //! run as a bar-loaded case; its gauge record (signals.csv) is written as shot-*.csv with
 //! Gaussian noise of 2e-6 strain and a trigger delay (the record is late by 1.5, −2.0 and
 //! 2.5 µs). quasi-static.csv is the law's uniaxial true curve at 1e-3 1/s with 5 MPa noise.
+//! `--benchmark` writes the start cases on B5/G4 (`specimen.symmetry = "quarter"`, 100 µs),
+//! their records and campaign.toml into results/campaign-benchmark/.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,6 +22,7 @@ use std::path::Path;
 use shpb_study::calibrate::objective::curve_stress;
 use shpb_study::calibrate::{Curve, CurveKind};
 use shpb_study::material::MaterialParams;
+use shpb_study::mesh::Symmetry;
 use shpb_study::shpb::{run_case, Case};
 use shpb_study::signal::synthetic::Gaussian;
 use shpb_study::signal::Table;
@@ -27,7 +34,14 @@ const GAUGE_NOISE: f64 = 2e-6;
 const CURVE_NOISE_PA: f64 = 5e6;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/campaign");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let study = root.join("studies/campaign");
+    let benchmark = std::env::args().any(|a| a == "--benchmark");
+    let dir = if benchmark { root.join("results/campaign-benchmark") } else { study.clone() };
+    std::fs::create_dir_all(&dir)?;
+    if benchmark {
+        write_benchmark_cases(&study, &dir)?;
+    }
     let mut rng = Gaussian::new(SEED);
     let mut truth_material = None;
     for (stem, delay) in SHOTS {
@@ -66,6 +80,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     std::fs::write(dir.join("quasi-static.csv"), text)?;
     println!("wrote the records of {}", dir.display());
+    Ok(())
+}
+
+/// The benchmark's start cases (the study's on B5/G4, quarter model, 100 µs) and its
+/// campaign.toml (the study's, with the windows ending 3 µs before the records do).
+fn write_benchmark_cases(study: &Path, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let end_time = 100e-6;
+    for (stem, _) in SHOTS {
+        let mut case = Case::from_path(&study.join(format!("{stem}.toml")))?;
+        case.specimen.mesh = "B5".into();
+        case.grid.preset = "G4".into();
+        case.specimen.symmetry = Symmetry::Quarter;
+        case.loading.end_time = end_time;
+        std::fs::write(dir.join(format!("{stem}.toml")), toml::to_string(&case)?)?;
+    }
+    let campaign = std::fs::read_to_string(study.join("campaign.toml"))?;
+    let window = format!("window = [3.05e-4, {:.3e}]", 10e-6 + 290e-6 + end_time - 3e-6);
+    std::fs::write(
+        dir.join("campaign.toml"),
+        campaign.replace("window = [3.05e-4, 3.55e-4]", &window),
+    )?;
     Ok(())
 }
 

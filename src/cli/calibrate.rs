@@ -62,26 +62,19 @@ use super::{bad, failed, read, CliResult};
 /// Start: the case's values (or --material's), or the curve fit of --start-from CURVE.csv.
 ///
 /// Campaign (--campaign CAMPAIGN.toml, TOML or YAML, paths relative to it): several shots and
-/// homogeneous tests in one objective, the law and friction shared.
-///   [fit]
-///   parameters = ["y0", "y_inf", "h", "eta", "C", "friction"]   (--fit overrides)
-///   signal = "gauges"              or "f_i,f_a" [default: every signal column]
-///   friction_per_shot = false      true: each shot its own friction
-///   [[shot]]                       one per shot (at most 64)
-///   name = "v12"                   [default: the case file's stem]
-///   case = "shot-12ms.toml"        rig, striker, specimen, temperature, law, contact
-///   target = "shot-12ms.csv"       the record, as --model reads one
-///   window = [0.0, 400e-6]         s [default: the whole record]
-///   weight = 1.0                   > 0
-///   time_offset = true             fit a trigger delay (within ±50 µs, reported in s)
-///   noise = 2e-6                   the record's noise, in its unit [default: estimated]
-///   align = "onset"                as --align [default: none]
-///   [[curve]]                      a quasi-static or other homogeneous test (at most 64)
-///   file = "quasi-static.csv"      as a curve fit reads a FILE
-///   strain_rate = 1e-3             1/s (or the file's own column)
-///   temperature = 293.15           K [default: the file's column, or the law's]
-///   kind = "true"                  or "engineering";  from_strain = 0.0
-///   weight = 1.0;  noise = 5e6     Pa [default: estimated]
+/// homogeneous tests in one objective, the law and friction shared. Its tables and keys:
+///   [fit]        parameters: the shared unknowns, e.g. ["y0", "C", "friction"] (--fit
+///                overrides); signal: "gauges" or "f_i,f_a" [default: every signal column];
+///                friction_per_shot: true fits each shot its own friction
+///   [[shot]]     one per shot (at most 64): name [default: the case file's stem]; case: the
+///                shot's case file (rig, striker, specimen, temperature, law, contact);
+///                target: its record, as --model reads one; window: [T0, T1] in s; weight
+///                (> 0); time_offset: true fits a trigger delay (within ±50 µs, in s); noise:
+///                the record's noise in its unit [default: estimated]; align: as --align
+///   [[curve]]    a quasi-static or other homogeneous test (at most 64): file, as a curve fit
+///                reads a FILE; strain_rate (1/s) and temperature (K) [default: the file's
+///                columns, or the law's]; kind: "true" or "engineering"; from_strain; weight;
+///                noise (Pa) [default: estimated]
 /// The shots must agree on [material] (but initial_temperature) and [contact]. Outputs as for
 /// --model, with per shot shots/<name>/fit.csv and fit.png and per curve curves/<name>/.
 /// Minimisation (--method): Gauss–Newton steps of the current Jacobian (default), or argmin's

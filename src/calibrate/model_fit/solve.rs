@@ -13,14 +13,20 @@
 //!   Measured on B1/G2 it needs 16 iterations and 87 runs where Gauss–Newton needs 4 and 26
 //!   (docs/calibration.md).
 //!
-//! Failures: a run that fails (unstable) or a point outside the model (μ < 0) has cost +inf, so
-//! the Armijo test rejects it and the line search halves its step; the point is recorded with
-//! its parameters. A line search ends the fit (not with an error) when its step falls below the
+//! Bounds: every point is projected into the box of the coordinates before it is evaluated
+//! ([`super::params::Coordinates::project`]), and a coordinate on a bound that the gradient
+//! pushes against is held there (its gradient component zeroed; Gauss–Newton solves for the
+//! others only).
+//!
+//! Failures: a run that fails (unstable) or a point outside the model (a law the case rejects)
+//! has cost +inf, so the Armijo test rejects it and the line search halves its step; the point
+//! is recorded with its parameters. A line search ends the fit (not with an error) when its step falls below the
 //! finite-difference step (the gradient cannot resolve a smaller one: converged to the
 //! resolution) or after [`MAX_BACKTRACKS`] halvings without enough decrease. Gauss–Newton also
-//! stops when its step is below [`STEP_OF_ERROR`] of every parameter's standard error (a noisy
-//! target: the statistics cannot tell the next point from this one) or the objective falls by
-//! less than [`RELATIVE_DECREASE`] of itself.
+//! stops when its step would lower χ² (Σr² of the noise-weighted residuals) by less than
+//! [`MIN_CHI2_DECREASE`], when the step is below [`STEP_OF_ERROR`] of every parameter's standard
+//! error (the statistics cannot tell the next point from this one) or when the objective falls
+//! by less than [`RELATIVE_DECREASE`] of itself.
 
 use std::cell::RefCell;
 use std::time::Instant;
