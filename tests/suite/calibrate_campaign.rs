@@ -184,6 +184,10 @@ fn a_campaign_of_three_shots_and_a_curve_recovers_the_rate_law_friction_and_dela
     }
     let report = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(report.contains("explains every record"), "{report}");
+    // A second call (or one after an interruption) reads every finished run back.
+    let (code, again) = shpb_study(&args);
+    assert_eq!(code, 0, "{again}");
+    assert!(again.contains(" 0 simulated") && again.contains("reused"), "{again}");
 }
 
 #[test]
@@ -284,4 +288,94 @@ fn bad_campaign_files_exit_2_naming_the_key_before_anything_runs() {
         assert_eq!(code, 2, "{args:?}: {said}");
         assert!(said.contains(expected), "{args:?}: expected `{expected}` in: {said}");
     }
+}
+
+/// A fake simulation: f_i = 1e3 N · v · (1 + μ) · t / T with v the case's loading velocity, 21
+/// rows, counting its runs.
+struct LinearInFriction {
+    calls: std::sync::atomic::AtomicUsize,
+}
+
+impl shpb_study::study::CaseRunner for LinearInFriction {
+    fn run(
+        &self,
+        case: &Case,
+        dir: &Path,
+        _: &(dyn Fn(shpb_study::shpb::Progress) + Sync),
+    ) -> shpb_study::shpb::RunSummary {
+        use shpb_study::shpb::{RunStatus, RunSummary, HISTORY_COLUMNS};
+        self.calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        let end = case.loading.end_time;
+        let force = 1e3 * case.loading.velocity * (1.0 + case.contact.friction);
+        let rows = (0..=20).map(|k| {
+            let mut row = [0.0; HISTORY_COLUMNS.len()];
+            row[..2].copy_from_slice(&[end * k as f64 / 20.0, force * k as f64 / 20.0]);
+            row
+        });
+        std::fs::write(dir.join("history.csv"), csv::rows_text(&HISTORY_COLUMNS, rows)).unwrap();
+        let mut summary = RunSummary::failed(case, "", 0.0);
+        (summary.status, summary.error) = (RunStatus::Ok, None);
+        (summary.history_rows, summary.time_reached_s) = (21, end);
+        summary.write(dir).unwrap();
+        summary
+    }
+}
+
+#[test]
+fn each_shot_gets_its_own_friction_and_a_delay_costs_no_run() {
+    use shpb_study::calibrate::model_fit::campaign::{Campaign, Shot};
+    use shpb_study::calibrate::model_fit::target::{Align, Signal, Target};
+    use shpb_study::calibrate::{fit_campaign, ModelFitOptions};
+    // Two shots at 10 and 20 m/s with μ = 0.1 and 0.3, the second record 1 µs late; both start
+    // at μ = 0.2. The fake's force is linear in μ and in time, so Gauss–Newton lands on both
+    // frictions and the delay in its first step.
+    let dir = fresh_dir("per_shot");
+    let shot = |name: &str, velocity: f64, mu: f64, delay: f64| {
+        let mut case = Case { name: name.into(), ..Case::default() };
+        (case.loading.velocity, case.loading.end_time) = (velocity, 20e-6);
+        case.contact.friction = 0.2;
+        let time: Vec<f64> = (0..=40).map(|k| 20e-6 * k as f64 / 40.0).collect();
+        let force = time
+            .iter()
+            .map(|t| 1e3 * velocity * (1.0 + mu) * ((t - delay) / 20e-6).max(0.0))
+            .collect();
+        let target = Target { time, signals: vec![(Signal::IncidentForce, force)] };
+        let window = Some("2e-6,19e-6".parse().unwrap());
+        Shot {
+            name: name.into(),
+            case,
+            target,
+            window,
+            align: Align::None,
+            weight: 1.0,
+            time_offset: delay > 0.0,
+            noise: Some(1.0),
+        }
+    };
+    let campaign = Campaign {
+        shots: vec![shot("a", 10.0, 0.1, 0.0), shot("b", 20.0, 0.3, 1e-6)],
+        curves: Vec::new(),
+    };
+    let options = ModelFitOptions {
+        fit: Vec::new(),
+        friction_per_shot: true,
+        step: Some(1e-6),
+        ..Default::default()
+    };
+    let runner = LinearInFriction { calls: std::sync::atomic::AtomicUsize::new(0) };
+    let fit = fit_campaign(&campaign, &options, &dir, &runner, &|_| {}).unwrap();
+    let names: Vec<String> = (0..fit.coordinates.len()).map(|k| fit.coordinates.name(k)).collect();
+    assert_eq!(names, ["friction@a", "friction@b", "time_offset@b"]);
+    // Forward differences of a linear model are exact up to round-off (measured 3e-13 for
+    // μ, 1.3e-11 of a microsecond for the delay).
+    for (value, truth) in fit.values.iter().zip([0.1, 0.3, 1e-6]) {
+        let scale = if truth < 1e-3 { 1e-6 } else { 1.0 };
+        assert!((value - truth).abs() < 1e-10 * scale, "{names:?}: {:?}", fit.values);
+    }
+    assert_eq!(fit.shots[1].case.contact.friction, fit.values[1]);
+    // Each Jacobian: the centre's two runs and one per friction; the delay re-reads the centre.
+    for iteration in &fit.iterations[1..] {
+        assert!(iteration.runs <= 4, "{:?}", fit.iterations);
+    }
+    assert_eq!(fit.work.runs, runner.calls.load(std::sync::atomic::Ordering::SeqCst));
 }
