@@ -381,6 +381,14 @@ pub const BAR_DENSITY: Range = Range::closed(
     3e4,
     "the same range as material.density; g/cm³ is 1000 × too small",
 );
+/// Measured bar wave speed c0 (replaces √(E/ρ)).
+pub const BAR_WAVE_SPEED: Range = Range::closed(
+    "bars.wave_speed",
+    "m/s",
+    100.0,
+    2e4,
+    "soft polymer bars (~1000 m/s) to beryllium (12 900 m/s); km/s is 1000 × too small",
+);
 /// Bar diameter.
 pub const BAR_DIAMETER: Range = Range::closed(
     "bars.diameter",
@@ -427,6 +435,8 @@ pub const STRIKER_YOUNGS_MODULUS: Range =
     Range { key: "striker.youngs_modulus", ..BAR_YOUNGS_MODULUS };
 /// Density of a striker of its own material.
 pub const STRIKER_DENSITY: Range = Range { key: "striker.density", ..BAR_DENSITY };
+/// Measured wave speed of the striker.
+pub const STRIKER_WAVE_SPEED: Range = Range { key: "striker.wave_speed", ..BAR_WAVE_SPEED };
 /// Diameter of a striker of its own diameter.
 pub const STRIKER_DIAMETER: Range = Range { key: "striker.diameter", ..BAR_DIAMETER };
 /// Sample interval of the virtual gauges of a bar-loaded run.
@@ -646,9 +656,10 @@ pub const CASE_RANGES: [Range; 30] = [
 
 /// The physical ranges of an `analyze --setup` file (and of the rig tables of a case file),
 /// in the order of docs/limits.md.
-pub const SETUP_RANGES: [Range; 20] = [
+pub const SETUP_RANGES: [Range; 22] = [
     BAR_YOUNGS_MODULUS,
     BAR_DENSITY,
+    BAR_WAVE_SPEED,
     BAR_DIAMETER,
     BAR_LENGTH,
     BAR_INCIDENT_LENGTH,
@@ -665,6 +676,7 @@ pub const SETUP_RANGES: [Range; 20] = [
     RISE_TIME,
     STRIKER_YOUNGS_MODULUS,
     STRIKER_DENSITY,
+    STRIKER_WAVE_SPEED,
     STRIKER_DIAMETER,
     SAMPLE_INTERVAL,
 ];

@@ -356,8 +356,9 @@ impl ShpbModel {
         // Only a step the springs were left out of can exceed the springs' bound.
         let springs = penalty_safety(case.time.safety, points);
         let beyond = penalty_limit.is_infinite().then(|| spring_warning(dt, nodal_limit, springs));
+        let rig = bars.iter().flat_map(|b| b.setup.warnings());
         let warnings = resolution_warning(size, spacing.min()).into_iter().chain(beyond.flatten());
-        let warnings = warnings.collect();
+        let warnings = warnings.chain(rig).collect();
         Ok(ShpbModel {
             solver,
             area0: copies * volume0 / height0,

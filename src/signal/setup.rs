@@ -35,8 +35,15 @@ pub struct Setup {
 pub struct Bars {
     /// Young's modulus E, Pa.
     pub youngs_modulus: f64,
-    /// Mass density ρ, kg/m³.
-    pub density: f64,
+    /// Mass density ρ, kg/m³; not needed when `wave_speed` is given (then E / c0²). Without
+    /// either, the seed's 7850 kg/m³.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// The measured bar wave speed c0, m/s (a bar-only shot); default √(E/ρ). It sets the
+    /// delays, the strain rate and the virtual rig's bars, and with E the impedance
+    /// Z = E A / c0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wave_speed: Option<f64>,
     /// Diameter, m.
     pub diameter: f64,
     /// Length of each bar, m (unless given per bar below).
@@ -56,7 +63,8 @@ impl Default for Bars {
     fn default() -> Self {
         Self {
             youngs_modulus: 210e9,
-            density: 7850.0,
+            density: Some(SEED_BAR_DENSITY),
+            wave_speed: None,
             diameter: 14e-3,
             length: 1.5,
             incident_length: None,
@@ -66,7 +74,28 @@ impl Default for Bars {
     }
 }
 
+/// Density of the seed's steel bars, kg/m³ (a `[bars]` table with neither `density` nor
+/// `wave_speed`).
+pub const SEED_BAR_DENSITY: f64 = 7850.0;
+
+/// Largest |E / (ρ c0²) − 1| of a rig that gives all three before it is warned.
+pub const WAVE_SPEED_MISMATCH: f64 = 0.02;
+
 impl Bars {
+    /// Mass density ρ, kg/m³: as given, else E / c0² of a given wave speed, else the seed's.
+    pub fn density(&self) -> f64 {
+        match (self.density, self.wave_speed) {
+            (Some(rho), _) => rho,
+            (None, Some(c0)) => self.youngs_modulus / (c0 * c0),
+            (None, None) => SEED_BAR_DENSITY,
+        }
+    }
+
+    /// Wave speed c0, m/s: as given, else √(E/ρ).
+    pub fn wave_speed(&self) -> f64 {
+        self.wave_speed.unwrap_or_else(|| (self.youngs_modulus / self.density()).sqrt())
+    }
+
     /// Length of the incident bar, m.
     pub fn incident_length(&self) -> f64 {
         self.incident_length.unwrap_or(self.length)
@@ -143,9 +172,14 @@ pub struct Striker {
     /// Young's modulus, Pa; default: the bars'.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub youngs_modulus: Option<f64>,
-    /// Mass density, kg/m³; default: the bars'.
+    /// Mass density, kg/m³; default: the bars' (not needed when `wave_speed` is given).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub density: Option<f64>,
+    /// The measured wave speed of the striker, m/s; default √(E_s/ρ_s) for a striker of its
+    /// own material, else the bars' c0. It sets the pulse duration 2 L / c_s and, with E_s,
+    /// the striker's impedance E_s A_s / c_s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wave_speed: Option<f64>,
     /// Diameter, m; default: the bars'.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub diameter: Option<f64>,
@@ -159,6 +193,7 @@ impl Default for Striker {
             rise_time: 10e-6,
             youngs_modulus: None,
             density: None,
+            wave_speed: None,
             diameter: None,
         }
     }
@@ -277,7 +312,6 @@ impl Setup {
     pub fn validate(&self) -> Result<(), SignalError> {
         let ranges = [
             (&limits::BAR_YOUNGS_MODULUS, "bars.youngs_modulus", self.bars.youngs_modulus),
-            (&limits::BAR_DENSITY, "bars.density", self.bars.density),
             (&limits::BAR_DIAMETER, "bars.diameter", self.bars.diameter),
             (&limits::BAR_LENGTH, "bars.length", self.bars.length),
             (&limits::BAR_POISSON_RATIO, "bars.poisson_ratio", self.bars.poisson_ratio),
@@ -356,9 +390,9 @@ impl Setup {
         self.strain_per_volt().map(|_| ())
     }
 
-    /// Check the striker and the virtual gauges' sample interval (bar-loaded simulations)
-    /// against their ranges (the table of [`crate::limits`]); the rise time also against the
-    /// striker's pulse.
+    /// Check the optional keys (the bars' density and wave speed, the striker, the bars'
+    /// lengths) and the virtual gauges' sample interval (bar-loaded simulations) against their
+    /// ranges (the table of [`crate::limits`]); the rise time also against the striker's pulse.
     fn validate_striker(&self) -> Result<(), SignalError> {
         let (s, g) = (&self.striker, &self.gauges);
         let given = |range, value: Option<f64>| value.map(|v| (range, v));
@@ -368,6 +402,9 @@ impl Setup {
             Some((&limits::RISE_TIME, s.rise_time)),
             given(&limits::STRIKER_YOUNGS_MODULUS, s.youngs_modulus),
             given(&limits::STRIKER_DENSITY, s.density),
+            given(&limits::STRIKER_WAVE_SPEED, s.wave_speed),
+            given(&limits::BAR_DENSITY, self.bars.density),
+            given(&limits::BAR_WAVE_SPEED, self.bars.wave_speed),
             given(&limits::STRIKER_DIAMETER, s.diameter),
             given(&limits::BAR_INCIDENT_LENGTH, self.bars.incident_length),
             given(&limits::BAR_TRANSMITTED_LENGTH, self.bars.transmitted_length),
@@ -428,11 +465,18 @@ impl Setup {
         Ok(())
     }
 
-    /// Wave speed of the striker √(E_s/ρ_s), m/s.
+    /// Wave speed of the striker, m/s: its measured `wave_speed`, else √(E_s/ρ_s) for a
+    /// striker with its own modulus or density (the other from the bars), else the bars' c0.
     pub fn striker_wave_speed(&self) -> f64 {
         let s = &self.striker;
-        let e = s.youngs_modulus.unwrap_or(self.bars.youngs_modulus);
-        (e / s.density.unwrap_or(self.bars.density)).sqrt()
+        match (s.wave_speed, s.youngs_modulus, s.density) {
+            (Some(c), _, _) => c,
+            (None, None, None) => self.wave_speed(),
+            (None, e, rho) => {
+                let e = e.unwrap_or(self.bars.youngs_modulus);
+                (e / rho.unwrap_or_else(|| self.bars.density())).sqrt()
+            }
+        }
     }
 
     /// Duration of the striker's rectangular pulse 2 L / c_s, s.
@@ -440,21 +484,36 @@ impl Setup {
         2.0 * self.striker.length / self.striker_wave_speed()
     }
 
-    /// Impedance of the striker ρ_s c_s A_s, N·s/m.
+    /// Impedance of the striker E_s A_s / c_s (= ρ_s c_s A_s), N·s/m.
     pub fn striker_impedance(&self) -> f64 {
         let s = &self.striker;
         let area = circle_area(s.diameter.unwrap_or(self.bars.diameter));
-        s.density.unwrap_or(self.bars.density) * self.striker_wave_speed() * area
+        s.youngs_modulus.unwrap_or(self.bars.youngs_modulus) * area / self.striker_wave_speed()
     }
 
-    /// Impedance of a bar Z = ρ c0 A = E A / c0, N·s/m.
+    /// Impedance of a bar Z = E A / c0 (= ρ c0 A), N·s/m.
     pub fn bar_impedance(&self) -> f64 {
-        self.bars.density * self.wave_speed() * self.bar_area()
+        self.bars.youngs_modulus * self.bar_area() / self.wave_speed()
     }
 
-    /// Bar wave speed c0 = √(E/ρ) (Eq. 8), m/s.
+    /// Bar wave speed c0 (Eq. 8), m/s: the measured `bars.wave_speed`, else √(E/ρ).
     pub fn wave_speed(&self) -> f64 {
-        (self.bars.youngs_modulus / self.bars.density).sqrt()
+        self.bars.wave_speed()
+    }
+
+    /// What the rig gives that does not agree: a bar or striker whose E, ρ and c0 are all
+    /// given with E / (ρ c0²) more than [`WAVE_SPEED_MISMATCH`] from 1 (c0 is used for the
+    /// timing, E for the stress and the impedance E A / c0).
+    pub fn warnings(&self) -> Vec<String> {
+        let (b, s) = (&self.bars, &self.striker);
+        let striker_modulus = s.youngs_modulus.unwrap_or(b.youngs_modulus);
+        [
+            ("bars", b.youngs_modulus, b.density, b.wave_speed),
+            ("striker", striker_modulus, s.density, s.wave_speed),
+        ]
+        .into_iter()
+        .filter_map(|(table, e, rho, c0)| wave_speed_mismatch(table, e, rho?, c0?))
+        .collect()
     }
 
     /// Bar cross-section A, m².
@@ -486,6 +545,24 @@ impl Setup {
             )),
         }
     }
+}
+
+/// The warning for `[table]` with E (Pa), ρ (kg/m³) and c0 (m/s) all given, if E / (ρ c0²)
+/// differs from 1 by more than [`WAVE_SPEED_MISMATCH`].
+fn wave_speed_mismatch(table: &str, e: f64, rho: f64, c0: f64) -> Option<String> {
+    let ratio = e / (rho * c0 * c0);
+    ((ratio - 1.0).abs() > WAVE_SPEED_MISMATCH).then(|| {
+        format!(
+            "{table}.wave_speed = {} m/s, but {table}.youngs_modulus and {table}.density give \
+             √(E/ρ) = {} m/s (E / (ρ c0²) = {}, more than {} % from 1): the timing uses \
+             wave_speed, the stress and the impedance E A / c0 use youngs_modulus; check the \
+             density, or leave it out",
+            limits::number(c0),
+            limits::approx((e / rho).sqrt()),
+            limits::approx(ratio),
+            WAVE_SPEED_MISMATCH * 100.0
+        )
+    })
 }
 
 fn circle_area(diameter: f64) -> f64 {

@@ -155,3 +155,70 @@ fn two_and_three_wave_stresses_and_the_equilibrium_number() {
         / plateau.len() as f64;
     assert!((summary.strain_rate_plateau / known - 1.0).abs() < 1e-3, "{known}");
 }
+
+#[test]
+fn a_measured_wave_speed_alone_sets_the_windows_without_a_density() {
+    // A rig described by E and its measured c0 (no density), and records made with that c0:
+    // the reflected window opens 2 d_I / c0 after the incident one and the transmitted one
+    // (d_I + d_T) / c0 after it, exactly, and the curve is recovered as on the seed's rig. The
+    // c0 that E and the seed's density give (5 047 m/s) would shift the reflected window by
+    // 2 d_I (1/c0 − 1/√(E/ρ)) = 5.6 µs, the error the curve then shows.
+    let (e, c0) = (200e9, 4953.0);
+    let text = format!("[bars]\nyoungs_modulus = {e:e}\nwave_speed = {c0}\n");
+    let setup = Setup::from_toml(&text).unwrap();
+    assert_eq!(setup.bars.density, None);
+    assert!(setup.warnings().is_empty(), "{:?}", setup.warnings());
+    let area = std::f64::consts::PI * 14e-3 * 14e-3 / 4.0;
+    assert!((setup.bar_impedance() / (e * area / c0) - 1.0).abs() < 1e-15);
+    let raw = signals(&setup);
+    let a = analyze(&raw, &setup).unwrap();
+    let (d_i, d_t) = (setup.gauges.incident_distance, setup.gauges.transmitted_distance);
+    let w = &a.windows;
+    let (reflected, transmitted) =
+        (w.reflected[0] - w.incident[0], w.transmitted[0] - w.incident[0]);
+    println!(
+        "delays {reflected:e} s, {transmitted:e} s vs {:e} s, {:e} s",
+        2.0 * d_i / c0,
+        (d_i + d_t) / c0
+    );
+    assert!((reflected - 2.0 * d_i / c0).abs() < 1e-12, "reflected window at {reflected} s");
+    assert!((transmitted - (d_i + d_t) / c0).abs() < 1e-12, "transmitted at {transmitted} s");
+    // The noise-free recovery holds as on the seed's rig (measured: 1.8e-5 of the peak, against
+    // 6.0e-3 with the density's c0).
+    let error = plateau_error(&setup, &raw);
+    let seed_density = Setup::from_toml(&format!("[bars]\nyoungs_modulus = {e:e}\n")).unwrap();
+    let shifted = plateau_error(&seed_density, &raw);
+    println!("plateau stress error: with c0 {error:.2e}, with √(E/ρ) {shifted:.2e} of the peak");
+    assert!(error < 2e-4, "with the measured c0: {error}");
+    assert!(shifted > 10.0 * error, "the density's c0 shifts the windows: {shifted}");
+}
+
+#[test]
+fn wave_speed_against_modulus_and_density_and_its_range() {
+    // E = 200 GPa, ρ = 8000 kg/m³: √(E/ρ) = 5 000 m/s. A measured 4 953 m/s is 1 % off in c0,
+    // 1.9 % in E / (ρ c0²): accepted quietly; 4 850 m/s (6.3 %) is warned, naming the keys.
+    let rig = |c0: f64| {
+        Setup::from_toml(&format!(
+            "[bars]\nyoungs_modulus = 200e9\ndensity = 8000.0\nwave_speed = {c0}\n"
+        ))
+        .unwrap()
+    };
+    assert!(rig(4953.0).warnings().is_empty());
+    let warned = rig(4850.0).warnings();
+    assert_eq!(warned.len(), 1);
+    assert!(
+        warned[0].contains("bars.wave_speed = 4850") && warned[0].contains("5000 m/s"),
+        "{warned:?}"
+    );
+    assert_eq!(rig(4850.0).wave_speed(), 4850.0, "c0 is used for the timing");
+    // The striker's own measured wave speed sets its pulse 2 L / c_s.
+    let striker = Setup::from_toml("[striker]\nlength = 0.46\nwave_speed = 4600.0\n").unwrap();
+    assert!((striker.striker_pulse_duration() - 2.0 * 0.46 / 4600.0).abs() < 1e-18);
+    for (text, key) in [
+        ("[bars]\nwave_speed = 4.953\n", "bars.wave_speed = 4.953"),
+        ("[striker]\nwave_speed = -1.0\n", "striker.wave_speed = -1"),
+    ] {
+        let err = Setup::from_toml(text).unwrap_err().to_string();
+        assert!(err.contains(key) && err.contains(">= 100 and <= 2e4 m/s"), "{err}");
+    }
+}
