@@ -1,6 +1,7 @@
-//! `shpb-study analyze SIGNALS [--setup setup.toml] [-o DIR]`: bar signals to a stress–strain
-//! curve (section 3.2, Eq. 8); SIGNALS is one record, or a folder or glob pattern of records (a
-//! test campaign, analysed into one table with a `test` column).
+//! `shpb-study analyze SIGNALS [--setup setup.toml] [--waves] [-o DIR]`: bar signals to a
+//! stress–strain curve (section 3.2, Eq. 8); SIGNALS is one record, or a folder or glob pattern
+//! of records (a test campaign, analysed into one table with a `test` column). A record is the
+//! two gauge records, or (`--waves`, or a run's history.csv) the three waves at the faces.
 
 use std::path::{Path, PathBuf};
 
@@ -11,19 +12,31 @@ use shpb_study::output::plot::{plot_panels, scaled, Panel, Series};
 use shpb_study::shpb::analysis::{analysis_panels, case_setup};
 use shpb_study::shpb::case::Format;
 use shpb_study::shpb::Case;
+use shpb_study::signal::faces::is_history;
 use shpb_study::signal::{
-    analyze, Analysis, Delimiter, GaugeSignals, Setup, SignalColumns, Summary, Table, TimeUnit,
-    STRESS_STRAIN_COLUMNS,
+    analyze, analyze_faces, Analysis, Delimiter, FaceWaves, GaugeSignals, Setup, SignalColumns,
+    Summary, Table, TimeUnit, WaveColumns, STRESS_STRAIN_COLUMNS,
 };
 
 /// Arguments of `analyze`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// A record with columns time_s, incident, transmitted (gauge strains, tension positive; or
-    /// bridge voltages when the setup gives a gauge factor); or a folder of records (every
-    /// .csv, .txt, .dat and .tsv file in it) or a glob pattern in quotes ("shots/*.csv"): a
-    /// test campaign, analysed into one table with a `test` column (the file stem).
+    /// bridge voltages when the setup gives a gauge factor); with --waves the three waves at
+    /// the specimen's faces (time_s, incident, reflected, transmitted); or a folder of records
+    /// (every .csv, .txt, .dat and .tsv file in it) or a glob pattern in quotes
+    /// ("shots/*.csv"): a test campaign, analysed into one table with a `test` column (the
+    /// file stem). A bar-loaded run's history.csv (strain_incident, strain_reflected,
+    /// strain_transmitted) is read as the waves at the faces without options.
     signals: PathBuf,
+    /// The record holds the three waves at the specimen's faces, already separated and
+    /// aligned (a lab's processed record): strains, tension positive, columns named by --time,
+    /// --incident, --reflected, --transmitted (matched ignoring case; other columns, such as
+    /// an unnamed index, are ignored). The setup's filter smooths them, the incident pulse is
+    /// detected as in a gauge record (a record that starts or ends inside the pulse is the
+    /// window there), the three are cut over that window with no delays, then Eq. 8.
+    #[arg(long)]
+    waves: bool,
     /// Rig description (TOML: [bars], [gauges], [specimen], [filter], [pulse]); defaults to the
     /// seed's rig.
     #[arg(long)]
@@ -43,12 +56,15 @@ pub struct Args {
     /// Name of the time column.
     #[arg(long = "time", default_value = "time_s", value_name = "COL")]
     time_column: String,
-    /// Name of the incident-bar gauge column.
+    /// Name of the incident-bar gauge column (with --waves: the incident wave).
     #[arg(long = "incident", default_value = "incident", value_name = "COL")]
     incident_column: String,
-    /// Name of the transmitter-bar gauge column.
+    /// Name of the transmitter-bar gauge column (with --waves: the transmitted wave).
     #[arg(long = "transmitted", default_value = "transmitted", value_name = "COL")]
     transmitted_column: String,
+    /// With --waves: name of the reflected wave's column.
+    #[arg(long = "reflected", default_value = "reflected", value_name = "COL", requires = "waves")]
+    reflected_column: String,
 }
 
 /// `--delimiter` values.
@@ -90,14 +106,15 @@ pub fn run(args: &Args) -> CliResult {
         Some(path) => setup(path)?,
         None => Setup::default(),
     };
+    for warning in setup.warnings() {
+        eprintln!("warning: {warning}");
+    }
     let records = records(&args.signals)?;
     super::output_dir(&args.output)?;
     let mut analysed = Vec::new();
     let mut errors = Vec::new();
     for path in &records {
-        match load(path, args).and_then(|raw| {
-            analyze(&raw, &setup).map_err(|e| bad(format!("{}: {e}", path.display())))
-        }) {
+        match analyse(path, args, &setup) {
             Ok(analysis) => analysed.push((stem(path), analysis)),
             Err(e) => errors.push(e.to_string()),
         }
@@ -166,8 +183,9 @@ fn stem(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
-/// Read one record with the format flags.
-fn load(path: &Path, args: &Args) -> CliResult<GaugeSignals> {
+/// Read and analyse one record with the format flags: gauge records, or the waves at the
+/// faces with --waves or for a run's history.csv.
+fn analyse(path: &Path, args: &Args, setup: &Setup) -> CliResult<Analysis> {
     let delimiter = match args.delimiter {
         DelimiterArg::Comma => Delimiter::Comma,
         DelimiterArg::Semicolon => Delimiter::Semicolon,
@@ -179,16 +197,28 @@ fn load(path: &Path, args: &Args) -> CliResult<GaugeSignals> {
         TimeUnitArg::Ms => TimeUnit::Milliseconds,
         TimeUnitArg::Us => TimeUnit::Microseconds,
     };
+    let name = path.display();
+    let located = |e: &dyn std::fmt::Display| bad(format!("{name}: {e}"));
+    let table = Table::parse_with(&read(path)?, delimiter).map_err(|e| located(&e))?;
+    if args.waves || is_history(&table) {
+        let columns = WaveColumns {
+            time: args.time_column.clone(),
+            time_unit,
+            incident: args.incident_column.clone(),
+            reflected: args.reflected_column.clone(),
+            transmitted: args.transmitted_column.clone(),
+        };
+        let record = FaceWaves::from_columns(&table, &columns).map_err(|e| located(&e))?;
+        return analyze_faces(&record, setup).map_err(|e| located(&e));
+    }
     let columns = SignalColumns {
         time: args.time_column.clone(),
         time_unit,
         incident: args.incident_column.clone(),
         transmitted: args.transmitted_column.clone(),
     };
-    let name = path.display();
-    let table =
-        Table::parse_with(&read(path)?, delimiter).map_err(|e| bad(format!("{name}: {e}")))?;
-    GaugeSignals::from_columns(&table, &columns).map_err(|e| bad(format!("{name}: {e}")))
+    let raw = GaugeSignals::from_columns(&table, &columns).map_err(|e| located(&e))?;
+    analyze(&raw, setup).map_err(|e| located(&e))
 }
 
 /// The top-level tables of a setup file, and the keys of its `[specimen]`.

@@ -9,6 +9,7 @@
 //! Sign convention: gauge strains tension positive, results compression positive.
 
 pub mod dispersion;
+pub mod faces;
 pub mod onset;
 pub mod pulses;
 pub mod savgol;
@@ -17,6 +18,7 @@ pub mod synthetic;
 pub mod table;
 pub mod waves;
 
+pub use faces::{analyze_faces, FaceWaves, WaveColumns};
 use pulses::FaceRecords;
 pub use pulses::{
     Delays, FacePulses, GaugeSignals, GaugeWindows, PulseWindow, SignalColumns, TimeUnit,
@@ -50,6 +52,22 @@ pub enum SignalError {
         /// Samples needed.
         needed: usize,
     },
+    /// A record of the waves at the faces has a gap or a step back in its time column.
+    #[error("line {line}: {column} = {time:e} s is {step:e} s after the previous sample (line {previous_line}): a step back, or more than twice the record's mean step {expected:e} s; the waves need an increasing time base without gaps (uneven steps up to twice the mean are resampled onto it)")]
+    TimeGap {
+        /// The time column's name.
+        column: String,
+        /// 1-based file line of the offending sample.
+        line: usize,
+        /// 1-based file line of the sample before it.
+        previous_line: usize,
+        /// The sample's time, s.
+        time: f64,
+        /// Its step from the previous sample, s.
+        step: f64,
+        /// The record's mean step, s.
+        expected: f64,
+    },
     /// The time, incident and transmitted records differ in length.
     #[error("the time, incident and transmitted records differ in length")]
     ColumnLengths,
@@ -82,7 +100,7 @@ pub enum SignalError {
     /// A gauge strain too large for an elastic bar: most likely a unit mistake.
     #[error("data row {row} (time_s = {time:e} s): {column} gauge strain {value:e} exceeds {limit} in magnitude, but bars stay elastic (below about 0.01): {hint}")]
     ImplausibleStrain {
-        /// `incident` or `transmitted`.
+        /// `incident`, `reflected` or `transmitted`.
         column: &'static str,
         /// 1-based data row.
         row: usize,
@@ -282,14 +300,9 @@ pub fn analyze(raw: &GaugeSignals, setup: &Setup) -> Result<Analysis, SignalErro
     Ok(Analysis { smoothed, window, delays, windows, response })
 }
 
-/// The gauge records in strain (bridge voltages converted), Savitzky–Golay smoothed.
-/// The magnitudes (strain, not µstrain or volts) and the filter window against the record are
-/// checked first.
-fn smooth(raw: &GaugeSignals, setup: &Setup) -> Result<GaugeSignals, SignalError> {
-    let volts = setup.strain_per_volt()?;
-    let scale = volts.unwrap_or(1.0);
-    raw.check_magnitude(scale, volts.is_some())?;
-    let samples = raw.time.len();
+/// The setup's Savitzky–Golay filter for a record of `samples` samples: its window no longer
+/// than the record.
+fn record_filter(setup: &Setup, samples: usize) -> Result<SavitzkyGolay, SignalError> {
     if setup.filter.window > samples {
         return Err(SignalError::FilterLimit {
             key: "window",
@@ -297,7 +310,17 @@ fn smooth(raw: &GaugeSignals, setup: &Setup) -> Result<GaugeSignals, SignalError
             what: format!("samples is longer than the record ({samples} samples)"),
         });
     }
-    let filter = SavitzkyGolay::new(setup.filter.order, setup.filter.window / 2)?;
+    SavitzkyGolay::new(setup.filter.order, setup.filter.window / 2)
+}
+
+/// The gauge records in strain (bridge voltages converted), Savitzky–Golay smoothed.
+/// The magnitudes (strain, not µstrain or volts) and the filter window against the record are
+/// checked first.
+fn smooth(raw: &GaugeSignals, setup: &Setup) -> Result<GaugeSignals, SignalError> {
+    let volts = setup.strain_per_volt()?;
+    let scale = volts.unwrap_or(1.0);
+    raw.check_magnitude(scale, volts.is_some())?;
+    let filter = record_filter(setup, raw.time.len())?;
     let smooth = |s: &[f64]| -> Result<Vec<f64>, SignalError> {
         filter.smooth(&s.iter().map(|v| v * scale).collect::<Vec<_>>())
     };

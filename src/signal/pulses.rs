@@ -165,13 +165,7 @@ pub fn incident_window(
     setup: &Setup,
 ) -> Result<PulseWindow, SignalError> {
     let p = &setup.pulse;
-    let index = |key: &'static str, t: f64| -> Result<usize, SignalError> {
-        let last = time0 + (smoothed.len() - 1) as f64 * dt;
-        if !(t >= time0 && t <= last) {
-            return Err(SignalError::WindowOutside { key, value: t, first: time0, last });
-        }
-        Ok(((t - time0) / dt).round() as usize)
-    };
+    let index = |key, t| sample_at(key, t, (time0, dt), smoothed.len());
     let detected = match (p.incident_start, p.incident_end) {
         (Some(_), Some(_)) => None,
         _ => Some(detect_incident(smoothed, p.threshold, setup.filter.window / 2)?),
@@ -194,6 +188,21 @@ pub fn incident_window(
         });
     }
     Ok(PulseWindow { start, end })
+}
+
+/// The sample nearest time `t` (s) of a record of `samples` samples from `time0` at interval
+/// `dt`; the setup's `pulse.<key>` lies outside the record otherwise.
+pub fn sample_at(
+    key: &'static str,
+    t: f64,
+    (time0, dt): (f64, f64),
+    samples: usize,
+) -> Result<usize, SignalError> {
+    let last = time0 + samples.saturating_sub(1) as f64 * dt;
+    if !(t >= time0 && t <= last) {
+        return Err(SignalError::WindowOutside { key, value: t, first: time0, last });
+    }
+    Ok(((t - time0) / dt).round() as usize)
 }
 
 /// Delays of the reflected and transmitted windows after the incident window's start, s.

@@ -69,3 +69,78 @@ fn bad_input_exits_with_2_and_says_why() {
     assert_eq!(code, 2);
     assert!(text.contains("cannot read"), "{text}");
 }
+
+#[test]
+fn a_labs_processed_record_of_the_waves_is_analysed_with_waves() {
+    // The three waves at the faces as a lab keeps them: an unnamed index column, time in ms,
+    // headers with spaces and capitals, a column of the lab's own curve, cut inside the pulse
+    // (from 20 µs after its front). From the 1D wave relations (Eq. 8): ε_R = ε̇ l0 / (2 c0),
+    // ε_T = −σ A0 / (E A), ε_I = ε_T − ε_R. The analysis must give back σ(t) and, as the
+    // record is its own window, the strain gained from its first sample on.
+    let loading = Loading { strain_rate: 2300.0, rise_time: 10e-6, duration: 100e-6 };
+    let law = |e: f64| 500e6 + 1e9 * e;
+    let setup_text = "[bars]\nyoungs_modulus = 200e9\nwave_speed = 4953.0\ndiameter = 9.5e-3\n\
+                      [specimen]\ndiameter = 6.4e-3\nlength = 6.4e-3\n";
+    let setup = Setup::from_toml(setup_text).unwrap();
+    let (c0, e_a) = (setup.wave_speed(), setup.bars.youngs_modulus * setup.bar_area());
+    let (l0, a0) = (setup.specimen.length, setup.specimen_area());
+    let (cut, dt) = (20e-6, 0.1e-6);
+    let mut text = String::from(",Time (ms),Incident,Reflected,Transmitted,True Stress 1W\n");
+    let samples = ((loading.duration - cut) / dt) as usize;
+    for k in 0..samples {
+        let tau = cut + k as f64 * dt;
+        let reflected = loading.rate(tau) * l0 / (2.0 * c0);
+        let transmitted = -loading.stress(tau, &law) * a0 / e_a;
+        let incident = transmitted - reflected;
+        text += &format!("{k},{:e},{incident:e},{reflected:e},{transmitted:e},0\n", tau * 1e3);
+    }
+    let dir = scratch("waves");
+    let (record, setup_file, out) = (dir.join("lab.csv"), dir.join("setup.toml"), dir.join("out"));
+    std::fs::write(&record, text).unwrap();
+    std::fs::write(&setup_file, setup_text).unwrap();
+    let (code, output) = analyze(&[
+        record.to_str().unwrap(),
+        "--waves",
+        "--time",
+        "Time (ms)",
+        "--time-unit",
+        "ms",
+        "--setup",
+        setup_file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{output}");
+    let table =
+        Table::parse(&std::fs::read_to_string(out.join("stress_strain.csv")).unwrap()).unwrap();
+    let (time, strain, stress) = (
+        table.column("time_s").unwrap(),
+        table.column("strain_eng").unwrap(),
+        table.column("stress_eng_Pa").unwrap(),
+    );
+    assert!(
+        time.len() + 5 >= samples,
+        "the whole record is the window: {} of {samples}",
+        time.len()
+    );
+    let peak = law(loading.strain(loading.duration));
+    let (mut worst_stress, mut worst_strain) = (0.0_f64, 0.0_f64);
+    for i in 0..time.len() {
+        let tau = cut + time[i];
+        if tau > loading.duration - loading.rise_time {
+            break;
+        }
+        worst_stress = worst_stress.max((stress[i] - loading.stress(tau, &law)).abs() / peak);
+        let gained = loading.strain(tau) - loading.strain(cut);
+        worst_strain =
+            worst_strain.max((strain[i] - gained).abs() / loading.strain(loading.duration));
+    }
+    println!("lab record: worst stress error {worst_stress:.2e} of the peak, strain {worst_strain:.2e} of the final");
+    // Measured: 2.5e-4 of the peak in stress (the filter at the ramps), 5.4e-7 in strain.
+    assert!(worst_stress < 3e-3 && worst_strain < 1e-5, "{worst_stress} {worst_strain}");
+    // Without --waves the same file is not a pair of gauge records.
+    let (code, output) =
+        analyze(&[record.to_str().unwrap(), "--time-unit", "ms", "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "{output}");
+    assert!(output.contains("missing column `time_s`"), "{output}");
+}

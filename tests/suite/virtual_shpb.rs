@@ -583,3 +583,52 @@ fn bench_times_the_bar_loaded_step() {
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("loaded by bars") && out.contains("throughput: "), "{out}");
 }
+
+#[test]
+fn the_runs_face_waves_give_the_curve_of_its_gauge_records() {
+    // history.csv holds the three waves at the faces (strain_incident, strain_reflected,
+    // strain_transmitted), signals.csv the same waves at the gauges; `analyze history.csv`
+    // recognises the first without options and must give the curve the run's own analysis
+    // of its gauge records gives, at every strain from 2 % to 95 % of the largest.
+    let (dir, case_file) = frictionless_run();
+    let out = dir.with_file_name("analyze-waves");
+    let history = dir.join("history.csv");
+    let (code, text) = shpb_study(&[
+        "analyze",
+        history.to_str().expect("utf8"),
+        "--setup",
+        case_file.to_str().expect("utf8"),
+        "-o",
+        out.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let curve = |dir: &Path| {
+        let t = read_table(&dir.join("stress_strain.csv"));
+        (column(&t, "strain_eng"), column(&t, "stress_eng_Pa"))
+    };
+    let (gauge_strain, gauge_stress) = curve(dir);
+    let (wave_strain, wave_stress) = curve(&out);
+    let reached = gauge_strain.iter().copied().fold(0.0, f64::max);
+    let wave_reached = wave_strain.iter().copied().fold(0.0, f64::max);
+    let end = wave_strain.iter().position(|&e| e >= 0.95 * reached).expect("end");
+    let (mut worst, mut compared) = (0.0_f64, 0);
+    for (e, s) in
+        gauge_strain.iter().zip(&gauge_stress).filter(|(e, _)| **e >= 0.02 && **e <= 0.95 * reached)
+    {
+        let k = wave_strain[..end].partition_point(|w| w < e).clamp(1, end - 1);
+        let f = (e - wave_strain[k - 1]) / (wave_strain[k] - wave_strain[k - 1]);
+        let at = wave_stress[k - 1] + f * (wave_stress[k] - wave_stress[k - 1]);
+        worst = worst.max((at / s - 1.0).abs());
+        compared += 1;
+    }
+    eprintln!(
+        "face waves vs gauges: {compared} points, worst stress difference {worst:.2e}, final strain {wave_reached:.5} vs {reached:.5}"
+    );
+    // Measured: 1.0e-5 in stress, the final strains equal to 5 digits (0.1 % is the mark).
+    assert!(compared > 500, "{compared} points compared");
+    assert!(worst < 1e-4, "the face waves' curve differs by {worst}");
+    assert!(
+        (wave_reached / reached - 1.0).abs() < 1e-4,
+        "final strain {wave_reached} vs {reached}"
+    );
+}
