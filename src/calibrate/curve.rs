@@ -2,8 +2,12 @@
 
 use crate::limits;
 use crate::material::{MaterialParams, RateLaw, RateMeasure, ThermalLaw, UniaxialLoading};
+use crate::output::number::readable;
 use crate::signal::Table;
 
+use super::equilibrium::{
+    equilibrium_start, EquilibriumStart, EQUILIBRIUM_COLUMN, EQUILIBRIUM_TOLERANCE,
+};
 use super::CalibrateError;
 
 /// Which measures a curve is given in; the driver's matching pair is fitted.
@@ -62,6 +66,19 @@ pub struct Curve {
     /// The specimen's temperature at the start of the test, K (> 0); `None`: the base
     /// material's `initial_temperature`.
     pub temperature: Option<f64>,
+    /// Where the fitted part of an `analyze` output starts by default (the specimen in
+    /// equilibrium); `None` for a curve read from a given strain on.
+    pub equilibrium: Option<EquilibriumStart>,
+}
+
+/// Where the fitted part of a curve starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FitStart {
+    /// From this strain on (`--from-strain`; 0: every point of the loading branch).
+    Strain(f64),
+    /// An `analyze` output (a time series with an `equilibrium_ratio` column) from where its
+    /// specimen is in equilibrium ([`super::equilibrium`]); any other curve from its start.
+    Equilibrium,
 }
 
 impl Curve {
@@ -108,6 +125,7 @@ impl Curve {
             strain_rate: None,
             rate_measure: RateMeasure::True,
             temperature: None,
+            equilibrium: None,
         })
     }
 
@@ -155,7 +173,7 @@ impl Curve {
         })
     }
 
-    /// `the curve at 1e3 1/s and 673.15 K` (as far as given), for messages.
+    /// `the curve at 1 000 1/s and 673.2 K` (as far as given), for messages.
     pub fn label(&self) -> String {
         match self.conditions() {
             Some(conditions) => format!("the curve at {conditions}"),
@@ -163,10 +181,11 @@ impl Curve {
         }
     }
 
-    /// `1e3 1/s and 673.15 K` (as far as given), for plots; `None` without either.
+    /// `1 000 1/s and 673.2 K` (as far as given; 4 significant digits), for plots; `None`
+    /// without either.
     pub fn conditions(&self) -> Option<String> {
-        let rate = self.strain_rate.map(|r| format!("{r:e} 1/s"));
-        let temperature = self.temperature.map(|t| format!("{t} K"));
+        let rate = self.strain_rate.map(|r| readable(r, "1/s"));
+        let temperature = self.temperature.map(|t| readable(t, "K"));
         match (rate, temperature) {
             (Some(r), Some(t)) => Some(format!("{r} and {t}")),
             (r, t) => r.or(t),
@@ -194,6 +213,16 @@ impl Curve {
         table: &Table,
         kind: CurveKind,
         from_strain: f64,
+    ) -> Result<Self, CalibrateError> {
+        Self::from_table_start(table, kind, FitStart::Strain(from_strain))
+    }
+
+    /// [`Curve::from_table`] from `start`: a given strain, or an `analyze` output's
+    /// equilibrium (bad input if its specimen never is in equilibrium after the rise).
+    pub fn from_table_start(
+        table: &Table,
+        kind: CurveKind,
+        start: FitStart,
     ) -> Result<Self, CalibrateError> {
         let (strain_name, stress_name) = match kind {
             CurveKind::True => ("strain_true", "stress_true_Pa"),
@@ -237,12 +266,28 @@ impl Curve {
             }
             (0..strain.len()).collect()
         };
-        let rows: Vec<usize> = rows.into_iter().filter(|&i| strain[i] >= from_strain).collect();
+        let ratio = table.values(EQUILIBRIUM_COLUMN).filter(|_| table.has("time_s"));
+        let (rows, equilibrium) = match (start, ratio) {
+            (FitStart::Strain(from), _) => {
+                (rows.into_iter().filter(|&i| strain[i] >= from).collect(), None)
+            }
+            (FitStart::Equilibrium, None) => (rows, None),
+            (FitStart::Equilibrium, Some(ratio)) => {
+                let (k, at) = equilibrium_start((strain, &stress, ratio), &rows).ok_or_else(|| {
+                    CalibrateError::BadCurve(format!(
+                        "its `{EQUILIBRIUM_COLUMN}` never stays within ±{} % after the first stress peak of the rise: the specimen is not in equilibrium, so the 1-wave curve is not valid; give --from-strain to fit it anyway",
+                        EQUILIBRIUM_TOLERANCE * 100.0
+                    ))
+                })?;
+                (rows[k..].to_vec(), Some(at))
+            }
+        };
         let curve = Self::new(
             kind,
             rows.iter().map(|&i| strain[i]).collect(),
             rows.iter().map(|&i| stress[i]).collect(),
         )?;
+        let curve = Self { equilibrium, ..curve };
         let temperature = series_temperature(table)?;
         match measured_rate(table, &rows)? {
             Some(rate) => {
@@ -261,12 +306,12 @@ impl Curve {
     pub fn curves_from_table(
         table: &Table,
         kind: CurveKind,
-        from_strain: f64,
+        start: FitStart,
     ) -> Result<Vec<Self>, CalibrateError> {
         if let Some(tests) = table.text(TEST_COLUMN) {
-            return Self::tests_from_table(table, tests, kind, from_strain);
+            return Self::tests_from_table(table, tests, kind, start);
         }
-        Self::conditions_from_table(table, kind, from_strain)
+        Self::conditions_from_table(table, kind, start)
     }
 
     /// The curves of a campaign table whose text [`TEST_COLUMN`] is `tests`: one per distinct
@@ -280,7 +325,7 @@ impl Curve {
         table: &Table,
         tests: &[String],
         kind: CurveKind,
-        from_strain: f64,
+        start: FitStart,
     ) -> Result<Vec<Self>, CalibrateError> {
         let mut groups: Vec<(&str, Vec<usize>)> = Vec::new();
         for (row, test) in tests.iter().enumerate() {
@@ -297,7 +342,7 @@ impl Curve {
         }
         groups
             .into_iter()
-            .map(|(test, rows)| Self::test_curve(table, test, &rows, kind, from_strain))
+            .map(|(test, rows)| Self::test_curve(table, test, &rows, kind, start))
             .collect()
     }
 
@@ -307,7 +352,7 @@ impl Curve {
         test: &str,
         rows: &[usize],
         kind: CurveKind,
-        from_strain: f64,
+        start: FitStart,
     ) -> Result<Self, CalibrateError> {
         let line = table.line_of(rows[0]);
         let named = |e: CalibrateError| {
@@ -316,7 +361,7 @@ impl Curve {
             CalibrateError::BadCurve(format!("test `{test}` (first line {line}): {reason}"))
         };
         let sub = table.select(rows);
-        let mut curves = Self::conditions_from_table(&sub, kind, from_strain).map_err(named)?;
+        let mut curves = Self::conditions_from_table(&sub, kind, start).map_err(named)?;
         if curves.len() != 1 {
             return Err(named(CalibrateError::BadCurve(format!(
                 "its rows hold {} curves (several `{STRAIN_RATE_COLUMN}` or `{TEMPERATURE_COLUMN}` values); one test is one curve",
@@ -326,8 +371,12 @@ impl Curve {
         let curve = curves.remove(0);
         if curve.len() < MIN_TEST_POINTS {
             return Err(named(CalibrateError::BadCurve(format!(
-                "{} points on its loading branch at strain >= {from_strain}, a curve needs at least {MIN_TEST_POINTS}",
-                curve.len()
+                "{} points on its loading branch {}, a curve needs at least {MIN_TEST_POINTS}",
+                curve.len(),
+                match start {
+                    FitStart::Strain(from) => format!("at strain >= {from}"),
+                    FitStart::Equilibrium => "from its equilibrium on".to_string(),
+                }
             ))));
         }
         Ok(curve)
@@ -337,7 +386,7 @@ impl Curve {
     fn conditions_from_table(
         table: &Table,
         kind: CurveKind,
-        from_strain: f64,
+        start: FitStart,
     ) -> Result<Vec<Self>, CalibrateError> {
         let column = |name: &str| -> Result<Option<&[f64]>, CalibrateError> {
             let Some(values) = table.has(name).then(|| table.column(name)).transpose()? else {
@@ -354,7 +403,7 @@ impl Curve {
         };
         if table.has("time_s") {
             // A measured record: its rate column varies along the test (see `from_table`).
-            return Ok(vec![Self::from_table(table, kind, from_strain)?]);
+            return Ok(vec![Self::from_table_start(table, kind, start)?]);
         }
         let (rates, temperatures) = (column(STRAIN_RATE_COLUMN)?, column(TEMPERATURE_COLUMN)?);
         let condition =
@@ -368,12 +417,12 @@ impl Curve {
             }
         }
         if groups.is_empty() {
-            return Ok(vec![Self::from_table(table, kind, from_strain)?]);
+            return Ok(vec![Self::from_table_start(table, kind, start)?]);
         }
         groups
             .into_iter()
             .map(|((rate, temperature), rows)| {
-                let curve = Self::from_table(&table.select(&rows), kind, from_strain)?;
+                let curve = Self::from_table_start(&table.select(&rows), kind, start)?;
                 curve.at(rate.map(f64::from_bits), temperature.map(f64::from_bits))
             })
             .collect()

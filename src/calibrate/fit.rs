@@ -13,7 +13,7 @@ use crate::material::{HardeningLaw, MaterialParams, RateLaw, ThermalLaw};
 
 use super::curve::Curve;
 use super::objective::{Objective, Param};
-use super::stats::Uncertainty;
+use super::stats::{bound_state_scaled, Bound, Uncertainty};
 use super::CalibrateError;
 
 /// How to fit.
@@ -58,6 +58,9 @@ pub struct FitResult {
     pub rms: f64,
     /// L-BFGS iterations of the best run.
     pub iterations: u64,
+    /// For each fitted parameter, the end of its [`Param::fit_range`] it sits at, judged on the
+    /// data's scale ([`bound_scale`]); `None` inside. Such a value is not an estimate.
+    pub bounds: Vec<Option<Bound>>,
 }
 
 impl FitOptions {
@@ -224,6 +227,17 @@ fn report(
     let points = residuals.len();
     let sum_squares: f64 = residuals.iter().map(|r| r * r).sum();
     let std_errors = Uncertainty::gauss_newton(&eval.jacobian, &residuals).std_errors;
+    let (curves, base) = (objective.curves(), objective.base());
+    let bounds = objective
+        .fit()
+        .iter()
+        .zip(values)
+        .map(|(param, &value)| {
+            let (lower, upper) = param.fit_range(base);
+            let scale = bound_scale(*param, (lower, upper), curves);
+            bound_state_scaled(value, lower, upper, scale)
+        })
+        .collect();
     Ok(FitResult {
         material: objective.material(values),
         fit: objective.fit().to_vec(),
@@ -234,7 +248,28 @@ fn report(
         residuals,
         rms: (sum_squares / points as f64).sqrt(),
         iterations,
+        bounds,
     })
+}
+
+/// The scale on which a fitted parameter's distance from an end of its range `(lower, upper)`
+/// is judged ([`crate::calibrate::stats::bound_state_scaled`]): the stresses y0, y_inf and B
+/// against the largest measured stress S, the linear hardening h against S / ε_max (the slope
+/// that adds S over the curves' largest strain), η against 1 / ε_max, the Cowper–Symonds D
+/// against the fastest curve's strain rate; the dimensionless n, C, p and m against their
+/// range's width.
+pub fn bound_scale(param: Param, (lower, upper): (f64, f64), curves: &[Curve]) -> f64 {
+    let largest = |values: &mut dyn Iterator<Item = f64>| values.fold(0.0_f64, f64::max);
+    let stress = largest(&mut curves.iter().flat_map(|c| c.stress.iter().copied()));
+    let strain = largest(&mut curves.iter().flat_map(|c| c.strain.iter().copied()));
+    let rate = largest(&mut curves.iter().filter_map(|c| c.strain_rate));
+    match param {
+        Param::YieldStress | Param::SaturationStress | Param::PowerLawModulus => stress,
+        Param::LinearHardening => stress / strain,
+        Param::HardeningExponent => 1.0 / strain,
+        Param::CowperSymondsRate if rate > 0.0 => rate,
+        _ => upper - lower,
+    }
 }
 
 /// The start estimated from the data (the fitted parameters of the result; the rest from

@@ -17,6 +17,7 @@ use crate::material::{
 
 use super::curve::{Curve, CurveKind};
 use super::CalibrateError;
+use crate::limits::{self, Range};
 
 /// One parameter of the flow stress that can be fitted: of the hardening (Eq. 10 or
 /// Johnson–Cook), of the rate factor or of the thermal factor.
@@ -124,6 +125,34 @@ impl Param {
             }
             Self::ThermalSofteningExponent => "thermal_law = \"johnson_cook\"",
         }
+    }
+
+    /// The parameter's range in a case file (the table of [`crate::limits`]).
+    pub fn range(self) -> &'static Range {
+        match self {
+            Self::YieldStress => &limits::YIELD_STRESS,
+            Self::SaturationStress => &limits::SATURATION_STRESS,
+            Self::LinearHardening => &limits::LINEAR_HARDENING,
+            Self::HardeningExponent => &limits::HARDENING_EXPONENT,
+            Self::PowerLawModulus => &limits::POWER_LAW_MODULUS,
+            Self::PowerLawExponent => &limits::POWER_LAW_EXPONENT,
+            Self::RateSensitivity => &limits::RATE_SENSITIVITY,
+            Self::CowperSymondsRate => &limits::COWPER_SYMONDS_RATE,
+            Self::CowperSymondsExponent => &limits::COWPER_SYMONDS_EXPONENT,
+            Self::ThermalSofteningExponent => &limits::THERMAL_SOFTENING_EXPONENT,
+        }
+    }
+
+    /// The ends a fit of the parameter on `base` can reach: its [`Param::range`], the yield
+    /// and saturation stresses also below the base's Young's modulus (a fitted material outside
+    /// them is refused).
+    pub fn fit_range(self, base: &MaterialParams) -> (f64, f64) {
+        let range = self.range();
+        let upper = match self {
+            Self::YieldStress | Self::SaturationStress => range.max.min(base.youngs_modulus),
+            _ => range.max,
+        };
+        (range.min, upper)
     }
 
     /// The parameter's value in `material`.
@@ -287,6 +316,16 @@ impl<'a> Objective<'a> {
     /// The fitted parameters, in the order given.
     pub fn fit(&self) -> &[Param] {
         &self.fit
+    }
+
+    /// The curves fitted.
+    pub fn curves(&self) -> &[Curve] {
+        self.curves
+    }
+
+    /// The base material.
+    pub fn base(&self) -> &MaterialParams {
+        &self.base
     }
 
     /// Parameters `p = s · exp(u)` for transformed coordinates `u`.

@@ -2,6 +2,10 @@
 //! Jacobian J of the residuals with respect to the parameters at the optimum and
 //! σ² = Σr² / (N − n), the covariance is σ² (JᵀJ)⁻¹; the standard errors are the roots of its
 //! diagonal and the correlations its entries over the products of the standard errors.
+//!
+//! A parameter that ends on an end of its range ([`bound_state`]) is not an estimate: the data
+//! pushed it there, and its standard error describes the curvature at the bound, not an
+//! uncertainty; fits name it "at its lower/upper bound" instead of quoting the error.
 
 use nalgebra::DMatrix;
 
@@ -50,9 +54,69 @@ impl Uncertainty {
     }
 }
 
+/// An end of a parameter's range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bound {
+    /// The lower end.
+    Lower,
+    /// The upper end.
+    Upper,
+}
+
+impl Bound {
+    /// `lower` or `upper`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Bound::Lower => "lower",
+            Bound::Upper => "upper",
+        }
+    }
+}
+
+/// A fitted value within this fraction of its range (or of its scale, see
+/// [`bound_state_scaled`]) of an end is at that end.
+pub const BOUND_DISTANCE: f64 = 1e-3;
+
+/// The end of its range `[lower, upper]` a fitted `value` sits at: within [`BOUND_DISTANCE`] ×
+/// (upper − lower) of it, or beyond it; `None` inside (and for a range that is not finite).
+pub fn bound_state(value: f64, lower: f64, upper: f64) -> Option<Bound> {
+    bound_state_scaled(value, lower, upper, upper - lower)
+}
+
+/// [`bound_state`] with the distance judged against `scale` instead of the range's width: for
+/// a range far wider than the values that matter (a hardening modulus may go up to 1e12 Pa,
+/// but on a curve of 500 MPa one of 100 kPa is nothing). `None` for a `scale` that is not
+/// finite and positive.
+pub fn bound_state_scaled(value: f64, lower: f64, upper: f64, scale: f64) -> Option<Bound> {
+    if !(scale.is_finite() && scale > 0.0 && value.is_finite()) {
+        return None;
+    }
+    let near = BOUND_DISTANCE * scale;
+    if value - lower <= near {
+        Some(Bound::Lower)
+    } else if upper - value <= near {
+        Some(Bound::Upper)
+    } else {
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn values_near_or_beyond_an_end_are_at_that_bound() {
+        assert_eq!(bound_state(0.0005, 0.0, 1.0), Some(Bound::Lower));
+        assert_eq!(bound_state(-0.2, 0.0, 1.0), Some(Bound::Lower));
+        assert_eq!(bound_state(0.9995, 0.0, 1.0), Some(Bound::Upper));
+        assert_eq!(bound_state(0.002, 0.0, 1.0), None);
+        assert_eq!(bound_state(0.5, 0.0, f64::INFINITY), None);
+        // A stress parameter judged against the curve's 500 MPa: 0.03 Pa is at 0, 50 MPa not.
+        assert_eq!(bound_state_scaled(0.03, 0.0, 1e12, 5e8), Some(Bound::Lower));
+        assert_eq!(bound_state_scaled(5e7, 0.0, 1e12, 5e8), None);
+        assert_eq!(Bound::Upper.name(), "upper");
+    }
 
     #[test]
     fn straight_line_fit_matches_the_textbook_formulas() {

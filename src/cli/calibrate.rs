@@ -8,12 +8,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use shpb_study::calibrate::equilibrium::EQUILIBRIUM_TOLERANCE;
 use shpb_study::calibrate::{
-    calibrate_observed, CalibrateError, Curve, CurveKind, FitOptions, FitResult, Param,
-    STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
+    calibrate_observed, Bound, CalibrateError, Curve, CurveKind, FitOptions, FitResult, FitStart,
+    Param, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
 };
 use shpb_study::material::{MaterialParams, RateMeasure};
 use shpb_study::output::csv;
+use shpb_study::output::number::{readable, readable_pa};
 use shpb_study::output::plot::{plot_panels, Panel, Series};
 use shpb_study::signal::{Delimiter, Table};
 
@@ -101,9 +103,13 @@ pub struct Args {
     /// Which measures the curve is in (and which pair of analyze's columns to use).
     #[arg(long = "curve", value_name = "true|engineering", default_value = "true")]
     curve_kind: String,
-    /// Ignore points below this strain (e.g. the elastic and non-equilibrium start).
-    #[arg(long, default_value_t = 0.0)]
-    from_strain: f64,
+    /// Fit from this strain on. Default: an `analyze` output (time_s and equilibrium_ratio
+    /// columns) from where its specimen is in equilibrium, the first row after the first
+    /// stress peak of the rise from which |equilibrium_ratio| stays within 0.1 (the 1-wave
+    /// stress then within 5 % of the faces' mean); any other curve from its first point.
+    /// With --model: 0.
+    #[arg(long)]
+    from_strain: Option<f64>,
     /// Base material: TOML with a `[material]` table (a case file works); default Table 1.
     #[arg(long)]
     material: Option<PathBuf>,
@@ -153,10 +159,64 @@ pub fn run(args: &Args) -> CliResult {
         }
     })?;
     let seconds = clock.elapsed().as_secs_f64();
-    write(args, &curves, &fit)?;
+    let elastic = args.material.is_none().then(|| table1_elastic(&options.base));
+    write(args, &curves, &fit, elastic.as_deref())?;
     let points = curves.iter().map(Curve::len).sum();
+    if let Some(note) = &elastic {
+        println!("{note}");
+    }
+    for (k, curve) in curves.iter().enumerate() {
+        println!("{}", fitted_range(k, curve, args.from_strain));
+    }
     report(&fit, curves.len(), points, seconds, &args.output);
     Ok(())
+}
+
+/// The note of a fit without --material: the elastic constants are Table 1's.
+fn table1_elastic(base: &MaterialParams) -> String {
+    format!(
+        "no --material: the elastic constants are Table 1's (E = {}, ν = {}); give \
+         --material with the specimen's own (a case file works)",
+        readable_pa(base.youngs_modulus),
+        readable(base.poisson_ratio, "")
+    )
+}
+
+/// Which part of curve `k` was fitted, and why.
+fn fitted_range(k: usize, curve: &Curve, from_strain: Option<f64>) -> String {
+    let (first, last) = (curve.strain.first(), curve.strain.last());
+    let (first, last) = (first.copied().unwrap_or(0.0), last.copied().unwrap_or(0.0));
+    let label = curve.conditions().map_or(String::new(), |c| format!(" ({c})"));
+    let why = match (from_strain, curve.equilibrium) {
+        (Some(from), _) => format!("from --from-strain {from}"),
+        (None, Some(at)) => format!(
+            "from where the specimen is in equilibrium: |equilibrium_ratio| stays within {} \
+             from there on, after {}; --from-strain sets another start",
+            EQUILIBRIUM_TOLERANCE,
+            at.peak_strain.map_or("the rise (it has no overshoot)".to_string(), |e| {
+                format!("the first stress peak of the rise (strain {})", readable(e, ""))
+            })
+        ),
+        (None, None) => "its loading branch from its first point".to_string(),
+    };
+    format!(
+        "curve {k}{label}: fitted strain {} to {} ({} points), {why}",
+        readable(first, ""),
+        readable(last, ""),
+        curve.len()
+    )
+}
+
+/// `at its lower bound (0 Pa)` for a parameter on an end of its range, else `None`.
+fn bound_phrase(param: Param, bound: Option<Bound>, base: &MaterialParams) -> Option<String> {
+    let bound = bound?;
+    let (lower, upper) = param.fit_range(base);
+    let end = if bound == Bound::Lower { lower } else { upper };
+    let end = match param.unit() {
+        "Pa" => readable_pa(end),
+        unit => readable(end, if unit == "1" { "" } else { unit }),
+    };
+    Some(format!("at its {} bound ({})", bound.name(), end.trim()))
 }
 
 /// User mistakes, as opposed to a fit that failed.
@@ -184,7 +244,7 @@ fn run_model(case: &Path, args: &Args) -> CliResult {
         fit: args.fit.as_deref().unwrap_or(MODEL_FIT_DEFAULT),
         material: args.material.as_deref(),
         output: &args.output,
-        curve: CurveArgs { kind, from_strain: args.from_strain },
+        curve: CurveArgs { kind, from_strain: args.from_strain.unwrap_or(0.0) },
     };
     super::calibrate_model::run(case, &common, &args.model)
 }
@@ -239,9 +299,10 @@ fn load(args: &Args) -> CliResult<(Vec<Curve>, FitOptions)> {
         Some(list) => Param::parse_list(list).map_err(bad)?,
         None => Param::of(&base).map_err(bad)?,
     };
+    let start = args.from_strain.map_or(FitStart::Equilibrium, FitStart::Strain);
     let mut curves = Vec::new();
     for spec in &args.curves {
-        curves.extend(read_curves(spec, kind, args.from_strain)?);
+        curves.extend(read_curves(spec, kind, start)?);
     }
     let points = curves.iter().map(Curve::len).sum();
     if points <= fit.len() {
@@ -257,7 +318,7 @@ fn load(args: &Args) -> CliResult<(Vec<Curve>, FitOptions)> {
 /// The curves of one `FILE[@RATE[@T]]` argument. A rate (temperature) given after `@`
 /// applies to every row and excludes a `strain_rate_1_s` (`initial_temperature_K`) column,
 /// except the measured rate of an `analyze` time series, which it overrides.
-fn read_curves(spec: &str, kind: CurveKind, from_strain: f64) -> CliResult<Vec<Curve>> {
+fn read_curves(spec: &str, kind: CurveKind, start: FitStart) -> CliResult<Vec<Curve>> {
     let (path, rate, temperature) = parse_spec(spec)?;
     let name = path.display();
     let table = read_table(&path)?;
@@ -275,8 +336,8 @@ fn read_curves(spec: &str, kind: CurveKind, from_strain: f64) -> CliResult<Vec<C
             )));
         }
     }
-    let curves = Curve::curves_from_table(&table, kind, from_strain)
-        .map_err(|e| bad(format!("{name}: {e}")))?;
+    let curves =
+        Curve::curves_from_table(&table, kind, start).map_err(|e| bad(format!("{name}: {e}")))?;
     curves
         .into_iter()
         .map(|c| {
@@ -314,8 +375,9 @@ fn parse_spec(spec: &str) -> CliResult<(PathBuf, Option<f64>, Option<f64>)> {
     Ok((path, rate, temperature))
 }
 
-/// Write fit.toml, fit.csv and fit.png.
-fn write(args: &Args, curves: &[Curve], fit: &FitResult) -> CliResult {
+/// Write fit.toml, fit.csv and fit.png; fit.toml's comment names the parameters on a bound
+/// and, without --material, the elastic constants' source (`elastic`).
+fn write(args: &Args, curves: &[Curve], fit: &FitResult, elastic: Option<&str>) -> CliResult {
     let dir = &args.output;
     let table = MaterialTable { material: fit.material.clone() };
     let toml = toml::to_string(&table).map_err(failed)?;
@@ -329,6 +391,8 @@ fn write(args: &Args, curves: &[Curve], fit: &FitResult) -> CliResult {
         kind_name(kind),
         fit.rms
     );
+    let notes = bound_notes(fit).into_iter().chain(elastic.map(str::to_string));
+    let header = notes.fold(header, |h, note| h + "# " + &note + "\n");
     super::write(&dir.join("fit.toml"), (header + &toml).as_bytes())?;
     let strain_name = match kind {
         CurveKind::True => "strain_true",
@@ -411,19 +475,45 @@ fn panels(curves: &[Curve], fit: &FitResult) -> [Panel; 2] {
     ]
 }
 
-/// Print the parameters with standard errors, the RMS error, iterations and time.
+/// One line per parameter on a bound: what it means and what to do.
+fn bound_notes(fit: &FitResult) -> Vec<String> {
+    let base = &fit.material;
+    fit.fit
+        .iter()
+        .zip(&fit.bounds)
+        .filter_map(|(param, bound)| {
+            let phrase = bound_phrase(*param, *bound, base)?;
+            Some(format!(
+                "{} ({}) is {phrase}: not an estimate (no standard error); the law cannot \
+                 separate it from these data: fix it (leave it out of --fit, its value from \
+                 --material) or add a test that can",
+                param.symbol(),
+                param.case_name()
+            ))
+        })
+        .collect()
+}
+
+/// Print the parameters with standard errors (or their bound), the RMS error, iterations and
+/// time.
 fn report(fit: &FitResult, curves: usize, points: usize, seconds: f64, dir: &Path) {
     println!("fitted {} parameters to {curves} curves, {points} points:", fit.fit.len());
     for (k, param) in fit.fit.iter().enumerate() {
-        let se =
-            fit.std_errors[k].map_or("n/a (not identifiable)".to_string(), |s| format!("{s:.4e}"));
+        let se = match (bound_phrase(*param, fit.bounds[k], &fit.material), fit.std_errors[k]) {
+            (Some(phrase), _) => phrase,
+            (None, Some(s)) => format!("± {s:.4e}"),
+            (None, None) => "± n/a (not identifiable)".to_string(),
+        };
         println!(
-            "  {:<6} {:<26} = {:.6e} ± {se} {}",
+            "  {:<6} {:<26} = {:.6e} {} {se}",
             param.symbol(),
             param.case_name(),
             fit.values[k],
             param.unit()
         );
+    }
+    for note in bound_notes(fit) {
+        println!("{note}");
     }
     let start: Vec<String> = fit.start.iter().map(|s| format!("{s:.4e}")).collect();
     println!("start of the best run (from the data): {}", start.join(", "));

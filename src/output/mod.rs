@@ -1,10 +1,12 @@
 //! Writers only: atomic file writes, CSV text, tables (CSV, Parquet), ParaView snapshots
-//! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG) and self-contained HTML pages.
+//! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG) and self-contained HTML pages;
+//! numbers as a person reads them ([`number`]).
 //! Nothing here knows of cases or studies.
 
 pub mod csv;
 pub mod frame;
 pub mod html;
+pub mod number;
 pub mod picture;
 pub mod plot;
 pub mod vtu;

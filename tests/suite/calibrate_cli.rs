@@ -353,3 +353,121 @@ fn bad_campaign_tables_exit_with_2_and_name_the_test() {
     assert_eq!(code, 2, "{out}");
     assert!(out.contains("campaign table") && out.contains("@"), "{out}");
 }
+
+/// A hardening specimen: Table 1's law with the saturation stress above the yield stress.
+fn hardening() -> MaterialParams {
+    MaterialParams { saturation_stress: 8e8, ..MaterialParams::default() }
+}
+
+/// An `analyze` output of [`hardening`] at 2 000 1/s whose first strains are the
+/// non-equilibrium rise: there the back face lags, the 1-wave stress is the true one times
+/// 1 − R/2 with R = 0.8 (1 − ε/0.03) falling to 0 at 3 %; the equilibrium ratio column is that R
+/// plus a ±0.02 wobble (the 2-wave front force is the noisier one). Rows every 1e-4 of
+/// engineering strain up to 0.3.
+fn rise_record() -> String {
+    let law = driven_curve(&hardening(), 2000.0);
+    let mut text =
+        String::from("time_s,strain_rate_1_s,strain_eng,stress_eng_Pa,equilibrium_ratio\n");
+    for k in 0..=3000 {
+        let e = k as f64 * 1e-4;
+        let lag = (0.8 * (1.0 - e / 0.03)).max(0.0);
+        let ratio = lag + 0.02 * (300.0 * e).sin();
+        let stress = law(e) * (1.0 - 0.5 * lag);
+        text += &format!("{:e},2000,{e:e},{stress:e},{ratio:e}\n", e / 2000.0);
+    }
+    text
+}
+
+#[test]
+fn an_analyze_output_is_fitted_from_its_equilibrium_by_default() {
+    // The fit starts at the first row after which |R| stays within 0.1: 0.8 (1 − ε/0.03) = 0.1
+    // at ε = 0.02625, moved by at most 0.02 / 0.8 × 0.03 = 7.5e-4 by the wobble (the rise has
+    // no overshoot). Its law then follows the true curve beyond 3 % (the rows up to 3 % still
+    // lag by up to 2 %, inside the tolerance); fitted from 0 it reads the rise as hardening
+    // from zero and misses the true curve there.
+    let dir = scratch("equilibrium");
+    let record = write_in(&dir, "stress_strain.csv", &rise_record());
+    let truth = driven_curve(&hardening(), 2000.0);
+    let fit_of = |extra: &[&str], name: &str| {
+        let out = dir.join(name);
+        let mut args = vec![record.as_str(), "--curve", "engineering", "-o", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let (code, text) = calibrate(&args);
+        assert_eq!(code, 0, "{text}");
+        let fitted = Table::parse(&std::fs::read_to_string(out.join("fit.csv")).unwrap()).unwrap();
+        let (strain, stress) =
+            (fitted.column("strain_eng").unwrap(), fitted.column("stress_fitted_Pa").unwrap());
+        let first = strain[0];
+        let worst = strain
+            .iter()
+            .zip(stress)
+            .filter(|(e, _)| **e >= 0.03)
+            .fold(0.0_f64, |m, (e, s)| m.max((s / truth(*e) - 1.0).abs()));
+        (text, first, worst)
+    };
+    let (text, first, worst) = fit_of(&[], "default");
+    println!("{text}");
+    assert!(text.contains("from where the specimen is in equilibrium"), "{text}");
+    assert!((0.02625 - 7.5e-4..=0.02625 + 7.5e-4).contains(&first), "first fitted strain {first}");
+    assert!(text.contains(&format!("fitted strain {first} to 0.3")), "{text}");
+    assert_eq!(text.matches("Table 1's (E = 184 GPa, ν = 0.25)").count(), 1, "{text}");
+    let (text, from_zero, worst_whole) = fit_of(&["--from-strain", "0"], "whole");
+    assert!(text.contains("from --from-strain 0") && from_zero == 0.0, "{text}");
+    println!("fitted law vs the true curve beyond 3 %: {worst:.2e} from the equilibrium, {worst_whole:.2e} from 0");
+    // Measured: 9.7e-3 from the equilibrium (the lagging rows up to 3 % pull the law's start),
+    // 4.1e-2 from 0.
+    assert!(worst < 0.02, "from the equilibrium: {worst}");
+    assert!(worst_whole > 3.0 * worst, "from 0: {worst_whole}");
+}
+
+#[test]
+fn a_parameter_on_its_bound_is_named_and_not_quoted_with_an_error() {
+    // A perfectly plastic curve (y_inf = y0 = 600 MPa, h = 0) fitted for y0 and h: h goes to
+    // its lower bound 0. The summary and fit.toml say so; y0 is an estimate with its error.
+    let truth = MaterialParams {
+        yield_stress: 6e8,
+        saturation_stress: 6e8,
+        linear_hardening: 0.0,
+        ..MaterialParams::default()
+    };
+    let law = driven_curve(&truth, 1.0);
+    let mut text = String::from("strain,stress_Pa\n");
+    for k in 1..=300 {
+        let e = k as f64 * 1e-3;
+        text += &format!("{e:e},{:e}\n", law(e));
+    }
+    let dir = scratch("bound");
+    let curve = write_in(&dir, "plastic.csv", &text);
+    let base = write_in(
+        &dir,
+        "base.toml",
+        "[material]\nyield_stress = 5e8\nsaturation_stress = 6e8\nlinear_hardening = 1e9\n",
+    );
+    let out = dir.join("fit");
+    let (code, text) = calibrate(&[
+        &curve,
+        "--curve",
+        "engineering",
+        "--material",
+        &base,
+        "--fit",
+        "y0,h",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    println!("{text}");
+    assert_eq!(code, 0, "{text}");
+    let line = |symbol: &str| {
+        text.lines().find(|l| l.trim_start().starts_with(symbol)).unwrap_or("").to_string()
+    };
+    assert!(
+        line("h ").contains("at its lower bound (0 Pa)") && !line("h ").contains('±'),
+        "{text}"
+    );
+    assert!(line("y0 ").contains('±') && !line("y0 ").contains("bound"), "{text}");
+    assert!(!text.contains("Table 1's"), "a --material fit names no Table 1 constants: {text}");
+    let toml = std::fs::read_to_string(out.join("fit.toml")).unwrap();
+    assert!(toml.contains("# h (linear_hardening) is at its lower bound (0 Pa)"), "{toml}");
+    let fit: FitToml = toml::from_str(&toml).unwrap();
+    assert!((fit.material.yield_stress / 6e8 - 1.0).abs() < 1e-3, "{}", fit.material.yield_stress);
+}

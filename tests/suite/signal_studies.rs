@@ -2,7 +2,7 @@
 //! law: analysing studies/signals.csv recovers the driver's engineering curve, and the
 //! analysed curve can be calibrated as it is.
 
-use shpb_study::calibrate::{calibrate, Curve, CurveKind, FitOptions};
+use shpb_study::calibrate::{calibrate, Curve, CurveKind, FitOptions, FitStart};
 use shpb_study::material::{uniaxial_curve, MaterialParams, UniaxialLoading};
 use shpb_study::signal::{analyze, GaugeSignals, Setup, Table};
 
@@ -62,7 +62,7 @@ fn analyze_output_is_one_test_at_its_measured_rate() {
         text += &(row.join(",") + "\n");
     }
     let table = Table::parse(&text).unwrap();
-    let curves = Curve::curves_from_table(&table, CurveKind::True, 0.05).unwrap();
+    let curves = Curve::curves_from_table(&table, CurveKind::True, FitStart::Strain(0.05)).unwrap();
     assert_eq!(curves.len(), 1);
     let rate = curves[0].strain_rate.expect("the measured rate");
     assert!((rate / 2661.9 - 1.0).abs() < 0.03, "mean measured rate {rate} 1/s");
