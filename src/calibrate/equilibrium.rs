@@ -58,7 +58,8 @@ pub fn equilibrium_start(
         }
     }
     let first_peak = overshoot.unwrap_or(0);
-    let outside = |k: &usize| !(ratio[rows[*k]].abs() <= EQUILIBRIUM_TOLERANCE);
+    let within = |k: usize| ratio[rows[k]].abs() <= EQUILIBRIUM_TOLERANCE;
+    let outside = |k: &usize| !within(*k);
     let start = (first_peak..rows.len()).rev().find(outside).map_or(first_peak, |k| k + 1);
     (start < rows.len()).then(|| {
         let strain_at = |k: usize| strain[rows[k]];
