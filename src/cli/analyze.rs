@@ -368,15 +368,24 @@ fn report(analysis: &Analysis, dir: &Path) {
         mean_rate
     );
     let w = &analysis.windows;
-    println!(
-        "windows at the gauges: incident {:.2}–{:.2} µs, reflected {:.2}–{:.2} µs, transmitted {:.2}–{:.2} µs of the record",
-        w.incident[0] * 1e6,
-        w.incident[1] * 1e6,
-        w.reflected[0] * 1e6,
-        w.reflected[1] * 1e6,
-        w.transmitted[0] * 1e6,
-        w.transmitted[1] * 1e6
-    );
+    if w.reflected == w.incident && w.transmitted == w.incident {
+        // The waves at the faces (--waves): one window for the three.
+        println!(
+            "window of the waves at the faces: {:.2}–{:.2} µs of the record",
+            w.incident[0] * 1e6,
+            w.incident[1] * 1e6
+        );
+    } else {
+        println!(
+            "windows at the gauges: incident {:.2}–{:.2} µs, reflected {:.2}–{:.2} µs, transmitted {:.2}–{:.2} µs of the record",
+            w.incident[0] * 1e6,
+            w.incident[1] * 1e6,
+            w.reflected[0] * 1e6,
+            w.reflected[1] * 1e6,
+            w.transmitted[0] * 1e6,
+            w.transmitted[1] * 1e6
+        );
+    }
     println!(
         "equilibrium: RMS of 2 (F_front − F_back) / (F_front + F_back) over the plateau {:.2} %",
         r.equilibrium_rms() * 100.0
