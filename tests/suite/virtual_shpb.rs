@@ -632,3 +632,37 @@ fn the_runs_face_waves_give_the_curve_of_its_gauge_records() {
         "final strain {wave_reached} vs {reached}"
     );
 }
+
+#[test]
+fn the_virtual_rig_runs_with_a_measured_wave_speed() {
+    // Bars given by E and the measured c0 (no density), the striker of the bars' material: its
+    // pulse at the incident gauge is ε = v / (2 c0) for 2 L / c0 (equal impedances E A / c0).
+    // With a density that disagrees (E / (ρ c0²) = 1.04) the run warns and keeps c0.
+    let (e, c0) = (200e9_f64, 4953.0_f64);
+    let mut case = bar_case("B0", "G2", 1e-6);
+    case.bars.youngs_modulus = e;
+    case.bars.wave_speed = Some(c0);
+    case.bars.density = None;
+    let (m, _) = run(&case);
+    assert!(m.warnings.iter().all(|w| !w.contains("wave_speed")), "{:?}", m.warnings);
+    let bars = m.bars.as_ref().expect("bar-loaded");
+    let g = bars.gauge_signals();
+    let amplitude = case.striker.velocity / (2.0 * c0);
+    let duration = 2.0 * case.striker.length / c0;
+    let reflection = bars.record_origin + 2.0 * case.gauges.incident_distance / c0;
+    let peak = g.incident.iter().fold(0.0_f64, |p, s| p.max(s.abs()));
+    let width = half_width(&g.time, &g.incident, 0.5 * amplitude, reflection);
+    eprintln!("measured c0: amplitude {peak:.6e} vs {amplitude:.6e}, width {width:.6e} s vs {duration:.6e} s");
+    let (da, dw) = ((peak / amplitude - 1.0).abs(), (width / duration - 1.0).abs());
+    eprintln!("measured c0: relative errors amplitude {da:.1e}, duration {dw:.1e}");
+    // Measured: 4e-16 and 2e-16 (the pulse is the 1D impact's, exactly).
+    assert!(da < 1e-12 && dw < 1e-12, "amplitude {peak} vs {amplitude}, {width} s vs {duration} s");
+    case.bars.density = Some(7850.0);
+    let (m, _) = run(&case);
+    assert!(
+        m.warnings.iter().any(|w| w.contains("bars.wave_speed = 4953 m/s")),
+        "{:?}",
+        m.warnings
+    );
+    assert_eq!(m.bars.as_ref().expect("bars").setup.wave_speed(), c0);
+}
