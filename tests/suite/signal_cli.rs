@@ -144,3 +144,47 @@ fn a_labs_processed_record_of_the_waves_is_analysed_with_waves() {
     assert_eq!(code, 2, "{output}");
     assert!(output.contains("missing column `time_s`"), "{output}");
 }
+
+#[test]
+fn bad_wave_records_exit_with_2_naming_the_line_or_the_key() {
+    let dir = scratch("bad_waves");
+    let out = dir.join("out");
+    let mut text = String::from("time_s,incident,reflected,transmitted\n");
+    for k in 0..200 {
+        let t = if k < 100 { k as f64 * 1e-7 } else { (k + 50) as f64 * 1e-7 };
+        text += &format!("{t:e},-1e-4,5e-5,-5e-5\n");
+    }
+    let gap = dir.join("gap.csv");
+    std::fs::write(&gap, &text).unwrap();
+    let (code, output) = analyze(&[gap.to_str().unwrap(), "--waves", "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "{output}");
+    assert!(
+        output.contains("gap.csv: line 102") && output.contains("twice the record's mean step"),
+        "{output}"
+    );
+    let micro = dir.join("micro.csv");
+    std::fs::write(&micro, text.replace("-1e-4,", "-100,")).unwrap();
+    let (code, output) =
+        analyze(&[micro.to_str().unwrap(), "--waves", "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "{output}");
+    assert!(output.contains("incident") && output.contains("microstrain"), "{output}");
+    let setup = dir.join("setup.toml");
+    std::fs::write(&setup, "[filter]\ndispersion = \"bancroft\"\n").unwrap();
+    let uniform = dir.join("uniform.csv");
+    let rows: String =
+        (0..200).map(|k| format!("{:e},-1e-4,5e-5,-5e-5\n", k as f64 * 1e-7)).collect();
+    std::fs::write(&uniform, format!("time_s,incident,reflected,transmitted\n{rows}")).unwrap();
+    let (code, output) = analyze(&[
+        uniform.to_str().unwrap(),
+        "--waves",
+        "--setup",
+        setup.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{output}");
+    assert!(output.contains("filter.dispersion places pulses between the gauges"), "{output}");
+    let (code, output) =
+        analyze(&[gap.to_str().unwrap(), "--reflected", "R", "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "--reflected needs --waves: {output}");
+}
