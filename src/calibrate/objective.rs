@@ -127,7 +127,7 @@ impl Param {
         }
     }
 
-    /// The parameter's range in a case file (the table of [`crate::limits`]).
+    /// The case-file range of the parameter's key (docs/limits.md).
     pub fn range(self) -> &'static Range {
         match self {
             Self::YieldStress => &limits::YIELD_STRESS,
@@ -404,6 +404,14 @@ impl<'a> Objective<'a> {
             .collect();
         Ok((cost, gradient))
     }
+}
+
+/// The stress of `material`'s law at the strains of `curve` (Pa), driven as the curve was
+/// measured ([`Curve::loading`]): the model of one curve without derivatives.
+pub fn curve_stress(material: &MaterialParams, curve: &Curve) -> Result<Vec<f64>, CalibrateError> {
+    let law = material.principal_law()?;
+    let points = uniaxial_curve(&law, &curve.strains_eng(), &curve.loading(material)?)?;
+    Ok(points.iter().map(|point| stress_of(curve.kind, point)).collect())
 }
 
 /// The stress measure of `point` that matches a curve of `kind`.
