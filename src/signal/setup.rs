@@ -29,20 +29,19 @@ pub struct Setup {
     pub striker: Striker,
 }
 
-/// Elastic bars: incident and transmitter are the same steel.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Elastic bars: incident and transmitter are the same steel. Written (a run's case.toml, case
+/// ids) with the density it uses when neither `density` nor `wave_speed` is given.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Bars {
     /// Young's modulus E, Pa.
     pub youngs_modulus: f64,
     /// Mass density ρ, kg/m³; not needed when `wave_speed` is given (then E / c0²). Without
     /// either, the seed's 7850 kg/m³.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub density: Option<f64>,
     /// The measured bar wave speed c0, m/s (a bar-only shot); default √(E/ρ). It sets the
     /// delays, the strain rate and the virtual rig's bars, and with E the impedance
     /// Z = E A / c0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wave_speed: Option<f64>,
     /// Diameter, m.
     pub diameter: f64,
@@ -63,7 +62,7 @@ impl Default for Bars {
     fn default() -> Self {
         Self {
             youngs_modulus: 210e9,
-            density: Some(SEED_BAR_DENSITY),
+            density: None,
             wave_speed: None,
             diameter: 14e-3,
             length: 1.5,
@@ -80,6 +79,36 @@ pub const SEED_BAR_DENSITY: f64 = 7850.0;
 
 /// Largest |E / (ρ c0²) − 1| of a rig that gives all three before it is warned.
 pub const WAVE_SPEED_MISMATCH: f64 = 0.02;
+
+impl Serialize for Bars {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        // The seed's density is written when nothing replaces it, so that a rig without a
+        // density reads and identifies as the seed's.
+        let density = self.density.or(self.wave_speed.is_none().then_some(SEED_BAR_DENSITY));
+        let mut s = serializer.serialize_struct("Bars", 8)?;
+        s.serialize_field("youngs_modulus", &self.youngs_modulus)?;
+        for (key, value) in [("density", density), ("wave_speed", self.wave_speed)] {
+            match value {
+                Some(v) => s.serialize_field(key, &v)?,
+                None => s.skip_field(key)?,
+            }
+        }
+        s.serialize_field("diameter", &self.diameter)?;
+        s.serialize_field("length", &self.length)?;
+        for (key, value) in [
+            ("incident_length", self.incident_length),
+            ("transmitted_length", self.transmitted_length),
+        ] {
+            match value {
+                Some(v) => s.serialize_field(key, &v)?,
+                None => s.skip_field(key)?,
+            }
+        }
+        s.serialize_field("poisson_ratio", &self.poisson_ratio)?;
+        s.end()
+    }
+}
 
 impl Bars {
     /// Mass density ρ, kg/m³: as given, else E / c0² of a given wave speed, else the seed's.
