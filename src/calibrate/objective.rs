@@ -17,6 +17,7 @@ use crate::material::{
 
 use super::curve::{Curve, CurveKind};
 use super::CalibrateError;
+use crate::limits::{self, Range};
 
 /// One parameter of the flow stress that can be fitted: of the hardening (Eq. 10 or
 /// Johnson–Cook), of the rate factor or of the thermal factor.
@@ -127,8 +128,7 @@ impl Param {
     }
 
     /// The case-file range of the parameter's key (docs/limits.md).
-    pub fn range(self) -> &'static crate::limits::Range {
-        use crate::limits;
+    pub fn range(self) -> &'static Range {
         match self {
             Self::YieldStress => &limits::YIELD_STRESS,
             Self::SaturationStress => &limits::SATURATION_STRESS,
@@ -141,6 +141,18 @@ impl Param {
             Self::CowperSymondsExponent => &limits::COWPER_SYMONDS_EXPONENT,
             Self::ThermalSofteningExponent => &limits::THERMAL_SOFTENING_EXPONENT,
         }
+    }
+
+    /// The ends a fit of the parameter on `base` can reach: its [`Param::range`], the yield
+    /// and saturation stresses also below the base's Young's modulus (a fitted material outside
+    /// them is refused).
+    pub fn fit_range(self, base: &MaterialParams) -> (f64, f64) {
+        let range = self.range();
+        let upper = match self {
+            Self::YieldStress | Self::SaturationStress => range.max.min(base.youngs_modulus),
+            _ => range.max,
+        };
+        (range.min, upper)
     }
 
     /// The parameter's value in `material`.
@@ -304,6 +316,16 @@ impl<'a> Objective<'a> {
     /// The fitted parameters, in the order given.
     pub fn fit(&self) -> &[Param] {
         &self.fit
+    }
+
+    /// The curves fitted.
+    pub fn curves(&self) -> &[Curve] {
+        self.curves
+    }
+
+    /// The base material.
+    pub fn base(&self) -> &MaterialParams {
+        &self.base
     }
 
     /// Parameters `p = s · exp(u)` for transformed coordinates `u`.

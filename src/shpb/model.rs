@@ -310,7 +310,8 @@ impl ShpbModel {
             contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
         }
         solver.contact = Some(contact);
-        let warnings = resolution_warning(size, spacing.min()).into_iter().collect();
+        let rig = bars.iter().flat_map(|b| b.setup.warnings());
+        let warnings = resolution_warning(size, spacing.min()).into_iter().chain(rig).collect();
         Ok(ShpbModel {
             solver,
             area0: copies * volume0 / height0,

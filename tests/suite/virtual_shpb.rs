@@ -583,3 +583,86 @@ fn bench_times_the_bar_loaded_step() {
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("loaded by bars") && out.contains("throughput: "), "{out}");
 }
+
+#[test]
+fn the_runs_face_waves_give_the_curve_of_its_gauge_records() {
+    // history.csv holds the three waves at the faces (strain_incident, strain_reflected,
+    // strain_transmitted), signals.csv the same waves at the gauges; `analyze history.csv`
+    // recognises the first without options and must give the curve the run's own analysis
+    // of its gauge records gives, at every strain from 2 % to 95 % of the largest.
+    let (dir, case_file) = frictionless_run();
+    let out = dir.with_file_name("analyze-waves");
+    let history = dir.join("history.csv");
+    let (code, text) = shpb_study(&[
+        "analyze",
+        history.to_str().expect("utf8"),
+        "--setup",
+        case_file.to_str().expect("utf8"),
+        "-o",
+        out.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let curve = |dir: &Path| {
+        let t = read_table(&dir.join("stress_strain.csv"));
+        (column(&t, "strain_eng"), column(&t, "stress_eng_Pa"))
+    };
+    let (gauge_strain, gauge_stress) = curve(dir);
+    let (wave_strain, wave_stress) = curve(&out);
+    let reached = gauge_strain.iter().copied().fold(0.0, f64::max);
+    let wave_reached = wave_strain.iter().copied().fold(0.0, f64::max);
+    let end = wave_strain.iter().position(|&e| e >= 0.95 * reached).expect("end");
+    let (mut worst, mut compared) = (0.0_f64, 0);
+    for (e, s) in
+        gauge_strain.iter().zip(&gauge_stress).filter(|(e, _)| **e >= 0.02 && **e <= 0.95 * reached)
+    {
+        let k = wave_strain[..end].partition_point(|w| w < e).clamp(1, end - 1);
+        let f = (e - wave_strain[k - 1]) / (wave_strain[k] - wave_strain[k - 1]);
+        let at = wave_stress[k - 1] + f * (wave_stress[k] - wave_stress[k - 1]);
+        worst = worst.max((at / s - 1.0).abs());
+        compared += 1;
+    }
+    eprintln!(
+        "face waves vs gauges: {compared} points, worst stress difference {worst:.2e}, final strain {wave_reached:.5} vs {reached:.5}"
+    );
+    // Measured: 1.0e-5 in stress, the final strains equal to 5 digits (0.1 % is the mark).
+    assert!(compared > 500, "{compared} points compared");
+    assert!(worst < 1e-4, "the face waves' curve differs by {worst}");
+    assert!(
+        (wave_reached / reached - 1.0).abs() < 1e-4,
+        "final strain {wave_reached} vs {reached}"
+    );
+}
+
+#[test]
+fn the_virtual_rig_runs_with_a_measured_wave_speed() {
+    // Bars given by E and the measured c0 (no density), the striker of the bars' material: its
+    // pulse at the incident gauge is ε = v / (2 c0) for 2 L / c0 (equal impedances E A / c0).
+    // With a density that disagrees (E / (ρ c0²) = 1.04) the run warns and keeps c0.
+    let (e, c0) = (200e9_f64, 4953.0_f64);
+    let mut case = bar_case("B0", "G2", 1e-6);
+    case.bars.youngs_modulus = e;
+    case.bars.wave_speed = Some(c0);
+    case.bars.density = None;
+    let (m, _) = run(&case);
+    assert!(m.warnings.iter().all(|w| !w.contains("wave_speed")), "{:?}", m.warnings);
+    let bars = m.bars.as_ref().expect("bar-loaded");
+    let g = bars.gauge_signals();
+    let amplitude = case.striker.velocity / (2.0 * c0);
+    let duration = 2.0 * case.striker.length / c0;
+    let reflection = bars.record_origin + 2.0 * case.gauges.incident_distance / c0;
+    let peak = g.incident.iter().fold(0.0_f64, |p, s| p.max(s.abs()));
+    let width = half_width(&g.time, &g.incident, 0.5 * amplitude, reflection);
+    eprintln!("measured c0: amplitude {peak:.6e} vs {amplitude:.6e}, width {width:.6e} s vs {duration:.6e} s");
+    let (da, dw) = ((peak / amplitude - 1.0).abs(), (width / duration - 1.0).abs());
+    eprintln!("measured c0: relative errors amplitude {da:.1e}, duration {dw:.1e}");
+    // Measured: 4e-16 and 2e-16 (the pulse is the 1D impact's, exactly).
+    assert!(da < 1e-12 && dw < 1e-12, "amplitude {peak} vs {amplitude}, {width} s vs {duration} s");
+    case.bars.density = Some(7850.0);
+    let (m, _) = run(&case);
+    assert!(
+        m.warnings.iter().any(|w| w.contains("bars.wave_speed = 4953 m/s")),
+        "{:?}",
+        m.warnings
+    );
+    assert_eq!(m.bars.as_ref().expect("bars").setup.wave_speed(), c0);
+}
