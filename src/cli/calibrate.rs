@@ -107,6 +107,8 @@ use super::{bad, failed, read, CliResult};
 ///   shpb-study calibrate --model bar-case.toml lab/signals.csv --signal gauges \
 ///       --fit y_inf,h,friction --window 290e-6,340e-6 --align onset -o results/gauge-fit
 ///   shpb-study calibrate --campaign studies/campaign/campaign.toml -o results/campaign
+///   shpb-study calibrate --campaign studies/campaign/campaign.toml -o results/campaign \
+///       --slurm --time 00:30:00 --cpus-per-task 4     (each round of runs a SLURM job array)
 #[derive(clap::Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct Args {

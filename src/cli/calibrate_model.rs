@@ -5,15 +5,15 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use shpb_study::calibrate::model_fit::executor::Executor;
 use shpb_study::calibrate::model_fit::fd::Scheme;
 use shpb_study::calibrate::model_fit::params::ModelParam;
 use shpb_study::calibrate::model_fit::solve::Method;
 use shpb_study::calibrate::model_fit::spec::CampaignSpec;
 use shpb_study::calibrate::model_fit::target::{Align, Signal, Target, Window};
-use shpb_study::calibrate::model_fit::{check_signals, FitProgress};
+use shpb_study::calibrate::model_fit::{check_signals, fit_campaign_on, one_shot, FitProgress};
 use shpb_study::calibrate::{
-    calibrate, fit_campaign, fit_model, Curve, FitOptions, ModelFit, ModelFitError,
-    ModelFitOptions, Param,
+    calibrate, Curve, FitOptions, ModelFit, ModelFitError, ModelFitOptions, Param,
 };
 use shpb_study::shpb::analysis::initial_section;
 use shpb_study::shpb::Case;
@@ -21,6 +21,7 @@ use shpb_study::study::SolverRunner;
 
 use super::calibrate::{curve_of, read_table, Common};
 use super::fit_outputs::{print_summary, verdict_text, write_all, Layout, OUTPUTS};
+use super::slurm::FitSlurmArgs;
 use super::{bad, failed, CliResult};
 
 /// The options of a model fit (all need `--model`).
@@ -69,24 +70,40 @@ pub struct ModelArgs {
     /// Iteration limit, >= 1 and <= 1000.
     #[arg(long = "max-iterations", value_name = "N")]
     pub max_iterations: Option<u64>,
+    /// The runs on SLURM.
+    #[command(flatten)]
+    pub slurm: FitSlurmArgs,
 }
 
 /// Run the model fit of `case_path` to the one target.
 pub fn run(case_path: &Path, common: &Common, args: &ModelArgs) -> CliResult {
+    let executor = executor(args, case_path)?;
     let (case, target, options) = load(case_path, common, args)?;
     let source = common.target.display().to_string();
+    let campaign = one_shot(&case, target, &options);
     execute(common.output, &source, Layout::OneShot, |evals, observe| {
-        fit_model(&case, target, &options, evals, &SolverRunner, observe)
+        fit_campaign_on(&campaign, &options, evals, &executor, observe)
     })
 }
 
 /// Run the campaign fit of the campaign file `path`.
 pub fn run_campaign(path: &Path, fit: Option<&str>, output: &Path, args: &ModelArgs) -> CliResult {
+    let executor = executor(args, path)?;
     let spec = CampaignSpec::read(path, fit).map_err(bad)?;
     let options = spec.options(options(args, None)?);
     let source = path.display().to_string();
     execute(output, &source, Layout::Campaign, |evals, observe| {
-        fit_campaign(&spec.campaign, &options, evals, &SolverRunner, observe)
+        fit_campaign_on(&spec.campaign, &options, evals, &executor, observe)
+    })
+}
+
+/// Where the runs of the fit of the file `path` are simulated: on SLURM (job arrays named
+/// after the file) with --slurm, else here, -j at once.
+fn executor(args: &ModelArgs, path: &Path) -> CliResult<Executor<'static>> {
+    let name = path.file_stem().map_or("fit".into(), |s| s.to_string_lossy());
+    Ok(match args.slurm.executor(&name)? {
+        Some(slurm) => Executor::Slurm(slurm),
+        None => Executor::Local { runner: &SolverRunner, jobs: args.jobs },
     })
 }
 
@@ -250,7 +267,7 @@ fn evaluation_bar() -> indicatif::ProgressBar {
 impl ModelArgs {
     /// Each option only a fit through the model takes: whether it was given, its flag, and
     /// whether only the fit of one target (`--model`) takes it.
-    fn given(&self) -> [(bool, &'static str, bool); 9] {
+    fn given(&self) -> [(bool, &'static str, bool); 10] {
         [
             (self.signal.is_some(), "--signal", true),
             (self.window.is_some(), "--window", true),
@@ -261,6 +278,7 @@ impl ModelArgs {
             (self.fd_step.is_some(), "--fd-step", false),
             (self.jobs.is_some(), "-j", false),
             (self.max_iterations.is_some(), "--max-iterations", false),
+            (self.slurm.enabled(), "--slurm", false),
         ]
     }
 

@@ -1,14 +1,16 @@
 //! A study as a SLURM job array: one array task per expanded case (`shpb-study run-case`), then
-//! a gather job (`shpb-study gather`) that runs once every task has succeeded (`afterok`).
+//! a gather job (`shpb-study gather`) that runs once every task has succeeded (`afterok`). A fit
+//! through the model submits each round of its runs as one job array too ([`write_round`],
+//! [`submit_and_wait`]): task `i` runs `shpb-study run` on the case file in row `i`'s folder.
 //!
 //! Each task writes only its own case folder, so a file system shared by the nodes is all the
-//! scheme needs. This module writes the plan (case list and two sbatch scripts) and submits it;
+//! scheme needs. This module writes the plan (case list and sbatch scripts) and submits it;
 //! the tasks themselves use [`super::run_one`] and [`super::gather`], the very code of the local
-//! sweep.
+//! sweep, or `shpb-study run`, the very code the local engine's runner calls.
 
 use super::expand::{plain, StudyCase};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, ExitStatus};
 
 /// A plan that cannot be written or submitted.
 #[derive(Debug, thiserror::Error)]
@@ -163,10 +165,10 @@ pub fn array_script(p: &PlanInputs, opts: &SlurmOptions) -> Result<String, Slurm
     let last = p.cases.len().saturating_sub(1);
     let limit = opts.array_limit.map_or(String::new(), |k| format!("%{k}"));
     let logs = plan_dir(&p.out_dir).join("logs");
-    let mut s = header(p, "cases", p.cases.len());
+    let mut s = header(&study_line(p), p.name, "cases");
     s += &format!("#SBATCH --array=0-{last}{limit}\n");
     s += &format!("#SBATCH --cpus-per-task={}\n", opts.cpus_per_task);
-    s += &resource_lines(p, opts, &logs.join("case-%a.out"))?;
+    s += &resource_lines(&p.out_dir, opts, &logs.join("case-%a.out"))?;
     s += &format!(
         "exec {} run-case {} --output {} --index \"$SLURM_ARRAY_TASK_ID\"\n",
         sh_quote(&p.exe)?,
@@ -179,9 +181,9 @@ pub fn array_script(p: &PlanInputs, opts: &SlurmOptions) -> Result<String, Slurm
 /// The sbatch script of the gather job (submitted with `--dependency=afterok:<array job>`).
 pub fn gather_script(p: &PlanInputs, opts: &SlurmOptions) -> Result<String, SlurmError> {
     let logs = plan_dir(&p.out_dir).join("logs");
-    let mut s = header(p, "gather", p.cases.len());
+    let mut s = header(&study_line(p), p.name, "gather");
     s += "#SBATCH --cpus-per-task=1\n";
-    s += &resource_lines(p, opts, &logs.join("gather.out"))?;
+    s += &resource_lines(&p.out_dir, opts, &logs.join("gather.out"))?;
     s += &format!(
         "exec {} gather {} --output {}\n",
         sh_quote(&p.exe)?,
@@ -191,13 +193,18 @@ pub fn gather_script(p: &PlanInputs, opts: &SlurmOptions) -> Result<String, Slur
     Ok(s)
 }
 
-fn header(p: &PlanInputs, part: &str, n: usize) -> String {
+/// The comment line of a study's scripts.
+fn study_line(p: &PlanInputs) -> String {
     format!(
-        "#!/bin/bash\n\
-         # shpb-study study '{name}': {n} cases, written by `shpb-study sweep --slurm`.\n\
-         #SBATCH --job-name=shpb-{name}-{part}\n",
-        name = job_name(p.name)
+        "shpb-study study '{}': {} cases, written by `shpb-study sweep --slurm`.",
+        job_name(p.name),
+        p.cases.len()
     )
+}
+
+/// The shebang, the comment `line` and the job name `shpb-<name>-<part>`.
+fn header(line: &str, name: &str, part: &str) -> String {
+    format!("#!/bin/bash\n# {line}\n#SBATCH --job-name=shpb-{}-{part}\n", job_name(name))
 }
 
 /// The name as SLURM shows it: letters, digits, `-`, `_` and `.` only.
@@ -207,8 +214,8 @@ fn job_name(name: &str) -> String {
         .collect()
 }
 
-/// The directives both scripts share: partition, time, log file, working folder.
-fn resource_lines(p: &PlanInputs, opts: &SlurmOptions, log: &Path) -> Result<String, SlurmError> {
+/// The directives every script shares: partition, time, log file, working folder `chdir`.
+fn resource_lines(chdir: &Path, opts: &SlurmOptions, log: &Path) -> Result<String, SlurmError> {
     let mut s = String::new();
     if let Some(partition) = &opts.partition {
         s += &format!("#SBATCH --partition={partition}\n");
@@ -217,7 +224,7 @@ fn resource_lines(p: &PlanInputs, opts: &SlurmOptions, log: &Path) -> Result<Str
         s += &format!("#SBATCH --time={time}\n");
     }
     s += &format!("#SBATCH --output={}\n", directive_path(log)?);
-    s += &format!("#SBATCH --chdir={}\n", directive_path(&p.out_dir)?);
+    s += &format!("#SBATCH --chdir={}\n", directive_path(chdir)?);
     s += "set -euo pipefail\n";
     Ok(s)
 }
@@ -251,20 +258,29 @@ pub fn write_plan(p: &PlanInputs, opts: &SlurmOptions) -> Result<SlurmPlan, Slur
         gather_script: dir.join("gather.sbatch"),
         logs: dir.join("logs"),
     };
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| SlurmError::Io { path, source }
-    };
-    std::fs::create_dir_all(&plan.logs).map_err(io(&plan.logs))?;
     let files = [
         (&plan.cases, cases_tsv(p.cases)),
         (&plan.array_script, array_script(p, opts)?),
         (&plan.gather_script, gather_script(p, opts)?),
     ];
+    write_files(&plan.logs, files)?;
+    Ok(plan)
+}
+
+/// Create the folder `logs` (and its parents), then write each file atomically.
+fn write_files<const N: usize>(
+    logs: &Path,
+    files: [(&PathBuf, String); N],
+) -> Result<(), SlurmError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SlurmError::Io { path, source }
+    };
+    std::fs::create_dir_all(logs).map_err(io(logs))?;
     for (path, text) in files {
         crate::output::atomic_write(path, text.as_bytes()).map_err(io(path))?;
     }
-    Ok(plan)
+    Ok(())
 }
 
 /// The ids of a submitted plan.
@@ -286,6 +302,17 @@ pub fn submit(plan: &SlurmPlan) -> Result<SubmittedJobs, SlurmError> {
 
 /// Run `sbatch --parsable [extra] script` and return the job id.
 fn sbatch(script: &Path, extra: &[&str]) -> Result<u64, SlurmError> {
+    let (job, status) = sbatch_status(script, extra)?;
+    match status.success() {
+        true => Ok(job),
+        false => Err(SlurmError::Submit { script: script.into(), message: status.to_string() }),
+    }
+}
+
+/// Run `sbatch --parsable [extra] script`: the job id and sbatch's exit status (with `--wait`,
+/// the highest exit code of the job's tasks); an error if sbatch did not start or submitted
+/// nothing.
+fn sbatch_status(script: &Path, extra: &[&str]) -> Result<(u64, ExitStatus), SlurmError> {
     let err = |message: String| SlurmError::Submit { script: script.into(), message };
     let out = Command::new("sbatch")
         .arg("--parsable")
@@ -293,12 +320,15 @@ fn sbatch(script: &Path, extra: &[&str]) -> Result<u64, SlurmError> {
         .arg(script)
         .output()
         .map_err(|e| err(format!("cannot run sbatch: {e}")))?;
-    if !out.status.success() {
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        return Err(err(format!("{} ({})", stderr.trim(), out.status)));
-    }
     let stdout = String::from_utf8_lossy(&out.stdout);
-    parse_job_id(&stdout).ok_or_else(|| err(format!("no job id in its output '{}'", stdout.trim())))
+    match parse_job_id(&stdout) {
+        Some(job) => Ok((job, out.status)),
+        None if !out.status.success() => {
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            Err(err(format!("{} ({})", stderr.trim(), out.status)))
+        }
+        None => Err(err(format!("no job id in its output '{}'", stdout.trim()))),
+    }
 }
 
 /// The job id in sbatch's answer: `--parsable` prints `N` or `N;cluster`, plain sbatch prints
@@ -307,4 +337,101 @@ pub fn parse_job_id(stdout: &str) -> Option<u64> {
     let line = stdout.lines().map(str::trim).rfind(|l| !l.is_empty())?;
     let word = line.rsplit(' ').next()?;
     word.split(';').next()?.parse().ok()
+}
+
+/// One round of the runs of a fit through the model, as one job array.
+#[derive(Clone, Debug)]
+pub struct RoundInputs<'a> {
+    /// The fit's name (job names).
+    pub name: &'a str,
+    /// The round's number (file names).
+    pub round: usize,
+    /// The folder of the rounds' lists, scripts and logs.
+    pub plan_dir: PathBuf,
+    /// The runs' folder: case `id` runs in `<runs_dir>/cases/<id>/`, whose `case.toml` is
+    /// written.
+    pub runs_dir: PathBuf,
+    /// The shpb-study executable the tasks run.
+    pub exe: PathBuf,
+    /// The cases of the round, in array-index order.
+    pub cases: &'a [StudyCase],
+}
+
+/// The files of a written round, in its `plan_dir`.
+#[derive(Clone, Debug)]
+pub struct RoundPlan {
+    /// `round-NNNN.tsv`: index, case_id, overrides.
+    pub cases: PathBuf,
+    /// `round-NNNN.sbatch`: the job array, one task per case.
+    pub script: PathBuf,
+    /// `logs/`: `round-NNNN-<i>.out` per task.
+    pub logs: PathBuf,
+}
+
+/// The sbatch script of a round: task `i` runs `shpb-study run` on the case of row `i` of the
+/// round's list in its own folder, with `RAYON_NUM_THREADS` = its CPUs.
+pub fn round_script(
+    p: &RoundInputs,
+    opts: &SlurmOptions,
+    list: &Path,
+) -> Result<String, SlurmError> {
+    let last = p.cases.len().saturating_sub(1);
+    let limit = opts.array_limit.map_or(String::new(), |k| format!("%{k}"));
+    let part = format!("round-{:04}", p.round);
+    let line = format!(
+        "shpb-study fit '{}': round {}, {} runs, written by `shpb-study calibrate --slurm`.",
+        job_name(p.name),
+        p.round,
+        p.cases.len()
+    );
+    let cases = sh_quote(&p.runs_dir.join("cases"))?;
+    let mut s = header(&line, p.name, &part);
+    s += &format!("#SBATCH --array=0-{last}{limit}\n");
+    s += &format!("#SBATCH --cpus-per-task={}\n", opts.cpus_per_task);
+    s += &resource_lines(
+        &p.runs_dir,
+        opts,
+        &p.plan_dir.join("logs").join(format!("{part}-%a.out")),
+    )?;
+    s += &format!(
+        "id=$(awk -F'\\t' -v i=\"$SLURM_ARRAY_TASK_ID\" 'NR > 1 && $1 == i {{ print $2 }}' {})\n",
+        sh_quote(list)?
+    );
+    s += "[ -n \"$id\" ] || { echo \"no case at index $SLURM_ARRAY_TASK_ID\" >&2; exit 2; }\n";
+    s += &format!("export RAYON_NUM_THREADS={}\n", opts.cpus_per_task);
+    s += &format!(
+        "exec {} run {cases}/\"$id\"/case.toml --output {cases}/\"$id\"\n",
+        sh_quote(&p.exe)?
+    );
+    Ok(s)
+}
+
+/// Write the round's list and script into its `plan_dir` (the case files are the caller's).
+pub fn write_round(p: &RoundInputs, opts: &SlurmOptions) -> Result<RoundPlan, SlurmError> {
+    opts.check()?;
+    let stem = format!("round-{:04}", p.round);
+    let plan = RoundPlan {
+        cases: p.plan_dir.join(format!("{stem}.tsv")),
+        script: p.plan_dir.join(format!("{stem}.sbatch")),
+        logs: p.plan_dir.join("logs"),
+    };
+    let script = round_script(p, opts, &plan.cases)?;
+    write_files(&plan.logs, [(&plan.cases, cases_tsv(p.cases)), (&plan.script, script)])?;
+    Ok(plan)
+}
+
+/// A job array that has ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EndedJob {
+    /// Its id.
+    pub job: u64,
+    /// Whether every task exited 0.
+    pub all_ok: bool,
+}
+
+/// Submit the round's array and wait until every task has ended (`sbatch --wait`). A task that
+/// failed is no error here: its case folder says what happened.
+pub fn submit_and_wait(plan: &RoundPlan) -> Result<EndedJob, SlurmError> {
+    let (job, status) = sbatch_status(&plan.script, &["--wait"])?;
+    Ok(EndedJob { job, all_ok: status.success() })
 }

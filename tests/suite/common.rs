@@ -1,5 +1,5 @@
 //! Test helpers: small structured brick meshes, optionally with distorted interior nodes; a
-//! bisection root finder for the independent solutions.
+//! bisection root finder for the independent solutions; whether a SLURM is reachable.
 #![allow(dead_code)]
 
 /// The structured, optionally distorted box meshes of the library (shared with its CPDI unit
@@ -55,4 +55,28 @@ pub fn shpb_study(args: &[&str]) -> (i32, String) {
     let text =
         String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     (out.status.code().unwrap_or(-1), text)
+}
+
+/// Whether SLURM can be used here (`bash .ci/slurm.sh up` starts a one-node one). If it cannot:
+/// in CI (CI=true) the test fails; elsewhere it prints the reason and the caller skips the test.
+pub fn slurm_available() -> bool {
+    let Some(reason) = slurm_unreachable() else { return true };
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("CI needs SLURM for this test and {reason}; .ci/run starts it with `bash .ci/slurm.sh up`");
+    }
+    eprintln!("skipped: {reason} (start a one-node SLURM with `bash .ci/slurm.sh up`)");
+    false
+}
+
+/// Why SLURM cannot be used here, if it cannot.
+fn slurm_unreachable() -> Option<String> {
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    match std::process::Command::new("sinfo").args(["-h", "-o", "%T"]).output() {
+        Err(e) => Some(format!("sinfo cannot run: {e}")),
+        Ok(o) if !o.status.success() => Some(format!("sinfo failed: {}", text(&o.stderr).trim())),
+        Ok(o) if !text(&o.stdout).contains("idle") && !text(&o.stdout).contains("mixed") => {
+            Some(format!("no usable node (sinfo says '{}')", text(&o.stdout).trim()))
+        }
+        Ok(_) => None,
+    }
 }

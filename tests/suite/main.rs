@@ -61,12 +61,14 @@ mod output_vtu;
 mod output_vtu_binary;
 mod output_vtu_read;
 
-// Studies: expansion, bad study files, orchestration, sweeps with the solver, SLURM, honest
-// results (corrupt folders, stale tables, output checks, mesh paths and case ids), and a corpus
-// of hostile inputs across every command (exit 2, no panic, under 10 s, a located message).
+// Studies: expansion, bad study files, orchestration, sweeps with the solver, SLURM (sweeps and
+// fits through the model), honest results (corrupt folders, stale tables, output checks, mesh
+// paths and case ids), and a corpus of hostile inputs across every command (exit 2, no panic,
+// under 10 s, a located message).
 mod honest_results;
 mod hostile_inputs;
 mod slurm_array;
+mod slurm_fit;
 mod slurm_script;
 mod study_errors;
 mod study_expand;

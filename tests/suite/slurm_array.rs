@@ -29,18 +29,6 @@ fn shpb(args: &[&str]) -> Output {
     out
 }
 
-/// Why SLURM cannot be used here, if it cannot.
-fn slurm_unreachable() -> Option<String> {
-    match Command::new("sinfo").args(["-h", "-o", "%T"]).output() {
-        Err(e) => Some(format!("sinfo cannot run: {e}")),
-        Ok(o) if !o.status.success() => Some(format!("sinfo failed: {}", text(&o.stderr).trim())),
-        Ok(o) if !text(&o.stdout).contains("idle") && !text(&o.stdout).contains("mixed") => {
-            Some(format!("no usable node (sinfo says '{}')", text(&o.stdout).trim()))
-        }
-        Ok(_) => None,
-    }
-}
-
 /// The number after `word` in `text`, e.g. the job id after "array job".
 fn number_after(text: &str, word: &str) -> u64 {
     let rest = text.split(word).nth(1).unwrap_or_else(|| panic!("no '{word}' in:\n{text}"));
@@ -96,11 +84,7 @@ fn fresh(name: &str) -> PathBuf {
 
 #[test]
 fn quick_study_on_a_slurm_array_equals_the_local_sweep() {
-    if let Some(reason) = slurm_unreachable() {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("CI needs SLURM for this test and {reason}; .ci/run starts it with `bash .ci/slurm.sh up`");
-        }
-        eprintln!("skipped: {reason} (start a one-node SLURM with `bash .ci/slurm.sh up`)");
+    if !crate::common::slurm_available() {
         return;
     }
     let (local, slurm) = (fresh("local"), fresh("slurm"));

@@ -1,9 +1,9 @@
 //! Evaluations of the model: a parameter point is one case per shot (the shot's case with the
-//! parameters set, id [`case_id`]), run by [`run_cases`] into `<dir>/cases/<id>/`, so the runs
-//! of one batch of points run in parallel, a case shared by several points (a trigger delay or
-//! another shot's friction changes no run) runs once, and a case that has run before (in this
-//! process or an earlier, interrupted one) is read back instead of run again. The curves of a
-//! campaign are driven in-process at every point.
+//! parameters set, id [`case_id`]), run by the fit's [`Executor`] into `<dir>/cases/<id>/`, so
+//! the runs of one batch of points run in parallel (or as one SLURM job array), a case shared by
+//! several points (a trigger delay or another shot's friction changes no run) runs once, and a
+//! case that has run before (in this process or an earlier, interrupted one) is read back
+//! instead of run again. The curves of a campaign are driven in-process at every point.
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -11,11 +11,12 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
-use crate::shpb::{Case, Progress, RunSummary};
+use crate::shpb::{Case, RunSummary};
 use crate::study::store::CaseState;
-use crate::study::{case_id, record, run_cases, run_one, CaseRunner, RunOptions, StudyCase};
+use crate::study::{case_id, record, StudyCase};
 
 use super::campaign::{curve_models, Campaign, Prepared};
+use super::executor::Executor;
 use super::params::{Coordinates, ModelParam, Unknown};
 use super::target::{ModelCurves, RunSignals};
 use super::ModelFitError;
@@ -72,22 +73,12 @@ impl Tally {
             best_objective: f64::from_bits(self.best.load(Ordering::SeqCst)),
         }
     }
-}
 
-/// The case runner of the fit, counting runs and telling the observer when one has finished.
-struct Counting<'a> {
-    inner: &'a dyn CaseRunner,
-    tally: &'a Tally,
-    observe: &'a (dyn Fn(FitProgress) + Sync),
-}
-
-impl CaseRunner for Counting<'_> {
-    fn run(&self, case: &Case, dir: &Path, observe: &(dyn Fn(Progress) + Sync)) -> RunSummary {
-        let summary = self.inner.run(case, dir, observe);
-        self.tally.runs.fetch_add(1, Ordering::SeqCst);
-        self.tally.done.fetch_add(1, Ordering::SeqCst);
-        (self.observe)(self.tally.snapshot());
-        summary
+    /// Count a finished run and tell `observe`.
+    fn ran(&self, observe: &(dyn Fn(FitProgress) + Sync)) {
+        self.runs.fetch_add(1, Ordering::SeqCst);
+        self.done.fetch_add(1, Ordering::SeqCst);
+        observe(self.snapshot());
     }
 }
 
@@ -100,8 +91,7 @@ pub struct Evaluator<'a> {
     prepared: Prepared,
     coordinates: Coordinates,
     dir: PathBuf,
-    runner: &'a dyn CaseRunner,
-    jobs: Option<usize>,
+    executor: &'a Executor<'a>,
     observe: &'a (dyn Fn(FitProgress) + Sync),
     tally: Tally,
     runs: RefCell<HashMap<String, RunOutcome>>,
@@ -111,14 +101,13 @@ pub struct Evaluator<'a> {
 
 impl<'a> Evaluator<'a> {
     /// Evaluations of `campaign` (its shots' snapshots switched off) over `coordinates`, run by
-    /// `runner` into `dir/cases/` with at most `jobs` at once.
+    /// `executor` into `dir/cases/`.
     pub fn new(
         campaign: &Campaign,
         prepared: Prepared,
         coordinates: Coordinates,
         dir: &Path,
-        runner: &'a dyn CaseRunner,
-        jobs: Option<usize>,
+        executor: &'a Executor<'a>,
         observe: &'a (dyn Fn(FitProgress) + Sync),
     ) -> Self {
         let mut campaign = campaign.clone();
@@ -134,8 +123,7 @@ impl<'a> Evaluator<'a> {
             prepared,
             coordinates,
             dir: dir.to_path_buf(),
-            runner,
-            jobs,
+            executor,
             observe,
             tally,
             runs: RefCell::new(HashMap::new()),
@@ -264,18 +252,17 @@ impl<'a> Evaluator<'a> {
         StudyCase { id, case, params }
     }
 
-    /// Run `pending` (finished folders are read back by the engine's skip-if-done) and
+    /// Run `pending` (finished folders are read back by the executor's skip-if-done) and
     /// remember each run's signals.
     fn run(&self, pending: &[StudyCase]) -> Result<(), ModelFitError> {
-        let counting = Counting { inner: self.runner, tally: &self.tally, observe: self.observe };
-        let opts = RunOptions { jobs: self.jobs, force: false, progress: false };
         let finished = pending
             .iter()
             .filter(|c| matches!(record(&self.dir, c).state(), CaseState::Finished(_)))
             .map(|c| c.id.clone());
         self.reused.borrow_mut().extend(finished);
-        let report = run_cases(pending, &self.dir, &counting, &opts)?;
-        self.tally.done.fetch_add(report.skipped, Ordering::SeqCst);
+        let (tally, observe) = (&self.tally, self.observe);
+        let skipped = self.executor.run(pending, &self.dir, None, &|| tally.ran(observe))?;
+        self.tally.done.fetch_add(skipped, Ordering::SeqCst);
         for c in pending {
             let signals = self.read(&record(&self.dir, c).dir);
             self.runs.borrow_mut().insert(c.id.clone(), Rc::new(signals));
@@ -295,8 +282,8 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The noise level of the runs at `u`: the RMS difference, in units of each signal's peak,
-    /// between the first shot's run (by the engine with `cores / jobs` threads) and a run of
-    /// the same case with another thread count, into `dir/noise/cases/<id>/`.
+    /// between the first shot's run (by the executor's threads per run) and a run of the same
+    /// case with another thread count, by the same executor into `dir/noise/cases/<id>/`.
     /// Only the summation order of the particle-to-grid transfer differs between the two
     /// (docs/performance.md, determinism), so the difference is the round-off noise the run
     /// itself amplifies.
@@ -307,12 +294,11 @@ impl<'a> Evaluator<'a> {
         };
         let case = self.case(0, u);
         let c = self.study_case(case_id(&case), case);
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let evaluated = (cores / self.jobs.unwrap_or(cores).max(1)).max(1);
-        let threads = if evaluated > 1 { 1 } else { 2 };
+        let threads = if self.executor.threads() > 1 { 1 } else { 2 };
         let noise_dir = self.dir.join("noise");
-        let counting = Counting { inner: self.runner, tally: &self.tally, observe: self.observe };
-        run_one(&c, &noise_dir, &counting, threads, false)?;
+        let (tally, observe) = (&self.tally, self.observe);
+        let ran = || tally.ran(observe);
+        self.executor.run(std::slice::from_ref(&c), &noise_dir, Some(threads), &ran)?;
         let other = self
             .read(&record(&noise_dir, &c).dir)
             .and_then(|run| {

@@ -9,7 +9,8 @@
 //! ([`campaign`], [`noise`]); the unknowns — shared law parameters and friction, per shot a
 //! friction and a trigger delay on request — live in scaled coordinates with a box
 //! ([`params`]); every parameter point is one case per shot of the study engine, run in
-//! parallel batches and never twice ([`evaluate`]); gradients by finite differences with a step
+//! parallel batches (or one SLURM job array per batch, [`executor`]) and never twice
+//! ([`evaluate`]); gradients by finite differences with a step
 //! from the run's own noise level ([`fd`]); Gauss–Newton or argmin's L-BFGS with a
 //! backtracking line search inside the box ([`solve`]); standard errors and correlations from
 //! the final Jacobian ([`super::stats`]); the verdict compares every record's residual with its
@@ -17,6 +18,7 @@
 
 pub mod campaign;
 pub mod evaluate;
+pub mod executor;
 pub mod fd;
 pub mod noise;
 pub mod one_wave;
@@ -37,12 +39,14 @@ use crate::shpb::case::LoadingKind;
 use crate::shpb::run::read_pulse;
 use crate::shpb::Case;
 use crate::signal::TableError;
+use crate::study::slurm::SlurmError;
 use crate::study::{CaseRunner, StudyError};
 
 use super::stats::Uncertainty;
 use super::CalibrateError;
 use campaign::{Campaign, Prepared, Shot};
 use evaluate::{Evaluated, Evaluator, Outcome};
+use executor::Executor;
 use fd::{linearize, Scheme};
 use params::{Bound, Coordinates, ModelParam, Unknown};
 use solve::{minimise, FailedEvaluation, IterationRecord, Method, SolveOptions};
@@ -69,6 +73,9 @@ pub enum ModelFitError {
     /// The evaluations could not be written or read.
     #[error(transparent)]
     Study(#[from] StudyError),
+    /// A round of runs could not be written or submitted to SLURM.
+    #[error(transparent)]
+    Slurm(#[from] SlurmError),
     /// The run at the start failed: nothing to fit from.
     #[error("the run at the start failed: {0}")]
     StartFailed(String),
@@ -88,6 +95,9 @@ impl ModelFitError {
     pub fn is_bad_input(&self) -> bool {
         match self {
             Self::Table(_) | Self::Target(_) | Self::BadOption(_) => true,
+            Self::Slurm(e) => {
+                matches!(e, SlurmError::BadOption { .. } | SlurmError::BadPath { .. })
+            }
             Self::Curve(e) => !matches!(
                 e,
                 CalibrateError::NotConverged { .. }
@@ -414,6 +424,12 @@ pub fn fit_model(
     runner: &dyn CaseRunner,
     observe: &(dyn Fn(FitProgress) + Sync),
 ) -> Result<ModelFit, ModelFitError> {
+    fit_campaign(&one_shot(base, target, options), options, dir, runner, observe)
+}
+
+/// The campaign of the one shot `base` with its record `target`, in `options.window`, aligned
+/// by `options.align`.
+pub fn one_shot(base: &Case, target: Target, options: &ModelFitOptions) -> Campaign {
     let shot = Shot {
         name: base.name.clone(),
         case: base.clone(),
@@ -424,18 +440,29 @@ pub fn fit_model(
         time_offset: false,
         noise: None,
     };
-    let campaign = Campaign { shots: vec![shot], curves: Vec::new() };
-    fit_campaign(&campaign, options, dir, runner, observe)
+    Campaign { shots: vec![shot], curves: Vec::new() }
 }
 
 /// Fit `options.fit` (and the per-shot unknowns) to every record of `campaign`, running the
-/// evaluations by `runner` into `dir` (`dir/cases/<id>/`, the noise run in `dir/noise/`);
-/// `observe` hears after every finished run.
+/// evaluations by `runner` in this process, `options.jobs` at once, into `dir`
+/// (`dir/cases/<id>/`, the noise run in `dir/noise/`); `observe` hears after every finished run.
 pub fn fit_campaign(
     campaign: &Campaign,
     options: &ModelFitOptions,
     dir: &Path,
     runner: &dyn CaseRunner,
+    observe: &(dyn Fn(FitProgress) + Sync),
+) -> Result<ModelFit, ModelFitError> {
+    let executor = Executor::Local { runner, jobs: options.jobs };
+    fit_campaign_on(campaign, options, dir, &executor, observe)
+}
+
+/// [`fit_campaign`] with its runs simulated by `executor` (in this process, or on SLURM).
+pub fn fit_campaign_on(
+    campaign: &Campaign,
+    options: &ModelFitOptions,
+    dir: &Path,
+    executor: &Executor,
     observe: &(dyn Fn(FitProgress) + Sync),
 ) -> Result<ModelFit, ModelFitError> {
     let started = Instant::now();
@@ -446,7 +473,7 @@ pub fn fit_campaign(
     let coordinates = Coordinates::new(&unknowns, &start, &names)?;
     let n = coordinates.len();
     let prepared = Prepared::new(campaign, n)?;
-    let eval = Evaluator::new(campaign, prepared, coordinates, dir, runner, options.jobs, observe);
+    let eval = Evaluator::new(campaign, prepared, coordinates, dir, executor, observe);
     let u0 = vec![0.0; n];
     let at_start = evaluated_at(&eval, &u0).map_err(ModelFitError::StartFailed)?;
     let (noise, step) = match options.step {
