@@ -158,120 +158,159 @@ impl VtuPiece {
     /// The .vtu file in `format`.
     pub fn to_bytes(&self, format: VtuFormat) -> io::Result<Vec<u8>> {
         self.validate()?;
-        let mut doc = Document { format, xml: String::new(), appended: Vec::new() };
+        let coords: Vec<f64> = self.points.iter().flatten().copied().collect();
+        let parts = self.parts(format, &coords);
+        match format {
+            VtuFormat::Ascii => Ok(ascii_document(&parts).into_bytes()),
+            VtuFormat::Binary => binary_document(&parts),
+        }
+    }
+
+    /// The document in order: XML text and the data arrays (`coords`: the points, flat).
+    fn parts<'a>(&'a self, format: VtuFormat, coords: &'a [f64]) -> Vec<Part<'a>> {
         let compressor = match format {
             VtuFormat::Binary => " compressor=\"vtkZLibDataCompressor\"",
             VtuFormat::Ascii => "",
         };
-        doc.xml.push_str("<?xml version=\"1.0\"?>\n");
-        let _ = writeln!(
-            doc.xml,
-            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"{compressor}>"
-        );
-        doc.xml.push_str("  <UnstructuredGrid>\n");
-        let _ = writeln!(
-            doc.xml,
-            "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        let mut parts = vec![Part::Text(format!(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" \
+             byte_order=\"LittleEndian\" header_type=\"UInt64\"{compressor}>\n  \
+             <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n",
             self.points.len(),
             self.cells.len()
-        );
-        doc.section("PointData", &self.point_data)?;
-        doc.section("CellData", &self.cell_data)?;
-        doc.xml.push_str("      <Points>\n");
-        let coords: Vec<f64> = self.points.iter().flatten().copied().collect();
-        doc.array("Points", 3, &Values::Float64(&coords))?;
-        doc.xml.push_str("      </Points>\n      <Cells>\n");
-        let conn = self.cells.iter().flatten().map(|&i| i as i64).collect();
-        doc.array("connectivity", 1, &Values::Int64(conn))?;
-        let offsets = (1..=self.cells.len()).map(|k| 8 * k as i64).collect();
-        doc.array("offsets", 1, &Values::Int64(offsets))?;
-        doc.array("types", 1, &Values::UInt8(vec![VTK_HEXAHEDRON; self.cells.len()]))?;
-        doc.xml.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n");
-        Ok(doc.finish())
+        ))];
+        for (tag, arrays) in [("PointData", &self.point_data), ("CellData", &self.cell_data)] {
+            if arrays.is_empty() {
+                continue;
+            }
+            parts.push(Part::Text(format!("      <{tag}>\n")));
+            parts.extend(arrays.iter().map(|a| Part::Array {
+                name: &a.name,
+                components: a.components,
+                values: Values::Float64(&a.values),
+            }));
+            parts.push(Part::Text(format!("      </{tag}>\n")));
+        }
+        let n = self.cells.len();
+        let array = |name, components, values| Part::Array { name, components, values };
+        parts.extend([
+            Part::Text("      <Points>\n".into()),
+            array("Points", 3, Values::Float64(coords)),
+            Part::Text("      </Points>\n      <Cells>\n".into()),
+            array(
+                "connectivity",
+                1,
+                Values::Int64(self.cells.iter().flatten().map(|&i| i as i64).collect()),
+            ),
+            array("offsets", 1, Values::Int64((1..=n).map(|k| 8 * k as i64).collect())),
+            array("types", 1, Values::UInt8(vec![VTK_HEXAHEDRON; n])),
+            Part::Text("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n".into()),
+        ]);
+        parts
     }
 }
 
-/// A .vtu document being written: the XML and, for binary, the appended data block.
-struct Document {
-    format: VtuFormat,
-    xml: String,
-    appended: Vec<u8>,
+/// A piece of a .vtu document: XML text, or one data array.
+enum Part<'a> {
+    Text(String),
+    Array { name: &'a str, components: usize, values: Values<'a> },
 }
 
-impl Document {
-    fn section(&mut self, tag: &str, arrays: &[DataArray]) -> io::Result<()> {
-        if arrays.is_empty() {
-            return Ok(());
-        }
-        let _ = writeln!(self.xml, "      <{tag}>");
-        for a in arrays {
-            self.array(&a.name, a.components, &Values::Float64(&a.values))?;
-        }
-        let _ = writeln!(self.xml, "      </{tag}>");
-        Ok(())
-    }
+/// The opening tag of a `<DataArray>`, without its format and closing bracket.
+fn array_head(name: &str, components: usize, values: &Values) -> String {
+    format!(
+        "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{components}\"",
+        values.vtk_type(),
+        escape(name)
+    )
+}
 
-    /// One `<DataArray>`: inline text (`components` values per line), or a reference to its
-    /// compressed block in the appended data.
-    fn array(&mut self, name: &str, components: usize, values: &Values) -> io::Result<()> {
-        let (vtk_type, name) = (values.vtk_type(), escape(name));
-        let head = format!(
-            "        <DataArray type=\"{vtk_type}\" Name=\"{name}\" NumberOfComponents=\"{components}\""
-        );
-        if self.format == VtuFormat::Binary {
-            let _ = writeln!(
-                self.xml,
-                "{head} format=\"appended\" offset=\"{}\"/>",
-                self.appended.len()
-            );
-            return zlib_block(&values.le_bytes(), &mut self.appended);
-        }
-        let _ = writeln!(self.xml, "{head} format=\"ascii\">");
+/// The document with every array inline as text (`components` values per line).
+fn ascii_document(parts: &[Part]) -> String {
+    let mut xml = String::new();
+    for part in parts {
+        let (name, components, values) = match part {
+            Part::Text(text) => {
+                xml.push_str(text);
+                continue;
+            }
+            Part::Array { name, components, values } => (name, *components, values),
+        };
+        let _ = writeln!(xml, "{} format=\"ascii\">", array_head(name, components, values));
         let per_line = if components == 1 { 8 } else { components };
         for (k, v) in values.text().iter().enumerate() {
-            self.xml.push_str(if k % per_line == 0 { "          " } else { " " });
-            self.xml.push_str(v);
+            xml.push_str(if k % per_line == 0 { "          " } else { " " });
+            xml.push_str(v);
             if k % per_line == per_line - 1 {
-                self.xml.push('\n');
+                xml.push('\n');
             }
         }
-        if !self.xml.ends_with('\n') {
-            self.xml.push('\n');
+        if !xml.ends_with('\n') {
+            xml.push('\n');
         }
-        self.xml.push_str("        </DataArray>\n");
-        Ok(())
+        xml.push_str("        </DataArray>\n");
     }
-
-    fn finish(mut self) -> Vec<u8> {
-        if self.format == VtuFormat::Ascii {
-            self.xml.push_str("</VTKFile>\n");
-            return self.xml.into_bytes();
-        }
-        self.xml.push_str("  <AppendedData encoding=\"raw\">\n   _");
-        let mut bytes = self.xml.into_bytes();
-        bytes.extend_from_slice(&self.appended);
-        bytes.extend_from_slice(b"\n  </AppendedData>\n</VTKFile>\n");
-        bytes
-    }
+    xml.push_str("</VTKFile>\n");
+    xml
 }
 
-/// Append `raw` as one vtkZLibDataCompressor block: the UInt64 header `[1, n, n, compressed
-/// size]` (`[0, 0, 0]` when empty), then the zlib stream.
-fn zlib_block(raw: &[u8], out: &mut Vec<u8>) -> io::Result<()> {
+/// The document with every array a reference to its compressed block in the appended data;
+/// the arrays are compressed in parallel.
+fn binary_document(parts: &[Part]) -> io::Result<Vec<u8>> {
+    use rayon::prelude::*;
+    let blocks: Vec<Option<Vec<u8>>> = parts
+        .par_iter()
+        .map(|part| match part {
+            Part::Text(_) => Ok(None),
+            Part::Array { values, .. } => zlib_blocks(&values.le_bytes()).map(Some),
+        })
+        .collect::<io::Result<_>>()?;
+    let mut xml = String::new();
+    let mut offset = 0;
+    for (part, block) in parts.iter().zip(&blocks) {
+        match part {
+            Part::Text(text) => xml.push_str(text),
+            Part::Array { name, components, values } => {
+                let head = array_head(name, *components, values);
+                let _ = writeln!(xml, "{head} format=\"appended\" offset=\"{offset}\"/>");
+            }
+        }
+        offset += block.as_ref().map_or(0, Vec::len);
+    }
+    xml.push_str("  <AppendedData encoding=\"raw\">\n   _");
+    let mut bytes = xml.into_bytes();
+    blocks.iter().flatten().for_each(|b| bytes.extend_from_slice(b));
+    bytes.extend_from_slice(b"\n  </AppendedData>\n</VTKFile>\n");
+    Ok(bytes)
+}
+
+/// Bytes per compressed block of an array (the header allows any size; VTK writes 32 KiB):
+/// a snapshot's large arrays compress in parallel, at the instructions of one block (32 KiB
+/// blocks cost 1.3 × as many, callgrind).
+const ZLIB_BLOCK_BYTES: usize = 1 << 18;
+
+/// `raw` as vtkZLibDataCompressor blocks: the UInt64 header `[blocks, block size, last block
+/// size, compressed sizes…]` (`[0, 0, 0]` when empty), then the zlib streams. The fastest
+/// level: a third of the default level's instructions on a CPDI snapshot for 16 % more bytes.
+fn zlib_blocks(raw: &[u8]) -> io::Result<Vec<u8>> {
+    use rayon::prelude::*;
     use std::io::Write as _;
-    if raw.is_empty() {
-        out.extend([0u64; 3].iter().flat_map(|v| v.to_le_bytes()));
-        return Ok(());
-    }
-    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
-    z.write_all(raw)?;
-    let compressed = z.finish()?;
-    let n = raw.len() as u64;
-    for v in [1, n, n, compressed.len() as u64] {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    out.extend_from_slice(&compressed);
-    Ok(())
+    let compressed: Vec<Vec<u8>> = raw
+        .par_chunks(ZLIB_BLOCK_BYTES)
+        .map(|block| {
+            let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+            z.write_all(block)?;
+            z.finish()
+        })
+        .collect::<io::Result<_>>()?;
+    let (size, last) = match (raw.len(), compressed.len()) {
+        (0, _) => (0, 0),
+        (n, k) => (ZLIB_BLOCK_BYTES.min(n), n - (k - 1) * ZLIB_BLOCK_BYTES),
+    };
+    let header = [compressed.len(), size, last].into_iter().chain(compressed.iter().map(Vec::len));
+    let mut out: Vec<u8> = header.flat_map(|v| (v as u64).to_le_bytes()).collect();
+    compressed.iter().for_each(|z| out.extend_from_slice(z));
+    Ok(out)
 }
 
 fn invalid(message: String) -> io::Error {

@@ -124,3 +124,42 @@ print(len(b.points), "points,", len(b.cells_dict["hexahedron"]), "hexahedra,", s
     assert!(out.status.success(), "meshio disagrees: {text}");
     assert!(text.contains("hexahedra"), "{text}");
 }
+
+/// `n` unit hexahedra in a row, each with its own 8 corners, a scalar per cell.
+fn row_of_cubes(n: usize) -> VtuPiece {
+    let corners =
+        [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]];
+    let points = (0..n)
+        .flat_map(|i| corners.map(|c| [i as f64 + c[0] as f64, c[1] as f64, 0.1 * c[2] as f64]))
+        .collect();
+    let cells = (0..n).map(|i| std::array::from_fn(|a| 8 * i + a)).collect();
+    let scalar = (0..n).map(|i| (i as f64).sqrt()).collect();
+    let cell_data = vec![shpb_study::output::vtu::DataArray::scalar("value_Pa", scalar)];
+    VtuPiece { points, cells, cell_data, point_data: Vec::new() }
+}
+
+#[test]
+fn arrays_larger_than_a_block_are_split_into_blocks_that_decode_to_the_values() {
+    // 6000 cells: 48 000 points, 1.15 MB of coordinates, 384 kB of connectivity
+    let piece = row_of_cubes(6000);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("vtu_blocks");
+    let (ascii, binary) = write_both(&dir, &piece);
+    let bytes = std::fs::read(&binary).unwrap();
+    let (a, b) = (ascii_arrays(&std::fs::read_to_string(&ascii).unwrap()), binary_arrays(&bytes));
+    for (name, values) in &a {
+        assert_eq!(values, &b[name], "array {name} differs");
+    }
+    // the Points array's header: [blocks, block size, last block size, compressed sizes...]
+    let text = String::from_utf8_lossy(&bytes).to_string();
+    let attribute = text.split("Name=\"Points\"").nth(1).unwrap().split("offset=\"").nth(1);
+    let offset: usize = attribute.unwrap().split('"').next().unwrap().parse().unwrap();
+    let data = text.find("<AppendedData encoding=\"raw\">").unwrap();
+    let underscore = data + text[data..].find('_').unwrap() + 1;
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap()) as usize;
+    let at = underscore + offset;
+    let (blocks, size, last) = (u64_at(at), u64_at(at + 8), u64_at(at + 16));
+    let raw = 6000 * 8 * 3 * 8;
+    assert!(blocks > 1, "{blocks} block for {raw} bytes");
+    assert_eq!(size * (blocks - 1) + last, raw);
+    assert!(last > 0 && last <= size, "last block {last} B, blocks of {size} B");
+}
