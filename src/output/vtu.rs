@@ -64,11 +64,29 @@ impl Values<'_> {
         }
     }
 
-    fn le_bytes(&self) -> Vec<u8> {
+    /// The number of values.
+    fn len(&self) -> usize {
         match self {
-            Values::Float64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
-            Values::Int64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
-            Values::UInt8(v) => v.clone(),
+            Values::Float64(v) => v.len(),
+            Values::Int64(v) => v.len(),
+            Values::UInt8(v) => v.len(),
+        }
+    }
+
+    /// Bytes per value.
+    fn width(&self) -> usize {
+        match self {
+            Values::Float64(_) | Values::Int64(_) => 8,
+            Values::UInt8(_) => 1,
+        }
+    }
+
+    /// The values in `range` as raw little-endian bytes.
+    fn le_bytes(&self, range: std::ops::Range<usize>) -> Vec<u8> {
+        match self {
+            Values::Float64(v) => v[range].iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::Int64(v) => v[range].iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::UInt8(v) => v[range].to_vec(),
         }
     }
 }
@@ -258,11 +276,11 @@ fn ascii_document(parts: &[Part]) -> String {
 /// the arrays are compressed in parallel.
 fn binary_document(parts: &[Part]) -> io::Result<Vec<u8>> {
     use rayon::prelude::*;
-    let blocks: Vec<Option<Vec<u8>>> = parts
+    let blocks: Vec<Vec<Vec<u8>>> = parts
         .par_iter()
         .map(|part| match part {
-            Part::Text(_) => Ok(None),
-            Part::Array { values, .. } => zlib_blocks(&values.le_bytes()).map(Some),
+            Part::Text(_) => Ok(Vec::new()),
+            Part::Array { values, .. } => zlib_blocks(values),
         })
         .collect::<io::Result<_>>()?;
     let mut xml = String::new();
@@ -275,12 +293,14 @@ fn binary_document(parts: &[Part]) -> io::Result<Vec<u8>> {
                 let _ = writeln!(xml, "{head} format=\"appended\" offset=\"{offset}\"/>");
             }
         }
-        offset += block.as_ref().map_or(0, Vec::len);
+        offset += block.iter().map(Vec::len).sum::<usize>();
     }
     xml.push_str("  <AppendedData encoding=\"raw\">\n   _");
-    let mut bytes = xml.into_bytes();
+    let tail = b"\n  </AppendedData>\n</VTKFile>\n";
+    let mut bytes = Vec::with_capacity(xml.len() + offset + tail.len());
+    bytes.extend_from_slice(xml.as_bytes());
     blocks.iter().flatten().for_each(|b| bytes.extend_from_slice(b));
-    bytes.extend_from_slice(b"\n  </AppendedData>\n</VTKFile>\n");
+    bytes.extend_from_slice(tail);
     Ok(bytes)
 }
 
@@ -289,28 +309,31 @@ fn binary_document(parts: &[Part]) -> io::Result<Vec<u8>> {
 /// blocks cost 1.3 × as many, callgrind).
 const ZLIB_BLOCK_BYTES: usize = 1 << 18;
 
-/// `raw` as vtkZLibDataCompressor blocks: the UInt64 header `[blocks, block size, last block
-/// size, compressed sizes…]` (`[0, 0, 0]` when empty), then the zlib streams. The fastest
-/// level: a third of the default level's instructions on a CPDI snapshot for 16 % more bytes.
-fn zlib_blocks(raw: &[u8]) -> io::Result<Vec<u8>> {
+/// `values` as vtkZLibDataCompressor blocks: the UInt64 header `[blocks, block size, last
+/// block size, compressed sizes…]` (`[0, 0, 0]` when empty), then the zlib streams. Each
+/// block is converted to bytes and compressed on its own, in parallel. The fastest level: a
+/// third of the default level's instructions on a CPDI snapshot for 15–17 % more bytes.
+fn zlib_blocks(values: &Values) -> io::Result<Vec<Vec<u8>>> {
     use rayon::prelude::*;
     use std::io::Write as _;
-    let compressed: Vec<Vec<u8>> = raw
-        .par_chunks(ZLIB_BLOCK_BYTES)
-        .map(|block| {
+    let (n, per_block) = (values.len(), ZLIB_BLOCK_BYTES / values.width());
+    let compressed: Vec<Vec<u8>> = (0..n.div_ceil(per_block))
+        .into_par_iter()
+        .map(|k| {
+            let raw = values.le_bytes(k * per_block..((k + 1) * per_block).min(n));
             let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
-            z.write_all(block)?;
+            z.write_all(&raw)?;
             z.finish()
         })
         .collect::<io::Result<_>>()?;
-    let (size, last) = match (raw.len(), compressed.len()) {
-        (0, _) => (0, 0),
-        (n, k) => (ZLIB_BLOCK_BYTES.min(n), n - (k - 1) * ZLIB_BLOCK_BYTES),
+    let (bytes, blocks) = (n * values.width(), compressed.len());
+    let (size, last) = match blocks {
+        0 => (0, 0),
+        k => (ZLIB_BLOCK_BYTES.min(bytes), bytes - (k - 1) * ZLIB_BLOCK_BYTES),
     };
-    let header = [compressed.len(), size, last].into_iter().chain(compressed.iter().map(Vec::len));
-    let mut out: Vec<u8> = header.flat_map(|v| (v as u64).to_le_bytes()).collect();
-    compressed.iter().for_each(|z| out.extend_from_slice(z));
-    Ok(out)
+    let header = [blocks, size, last].into_iter().chain(compressed.iter().map(Vec::len));
+    let header = header.flat_map(|v| (v as u64).to_le_bytes()).collect();
+    Ok(std::iter::once(header).chain(compressed).collect())
 }
 
 fn invalid(message: String) -> io::Error {
