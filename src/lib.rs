@@ -10,6 +10,8 @@
 //! - [`calibrate`]: the fit of the hardening law (Eq. 10) to a curve via the uniaxial driver and
 //!   L-BFGS; and the fit of hardening and friction through the model to measured forces
 //!   ([`calibrate::model_fit`]), whose evaluations are cases of the study engine.
+//! - [`export`]: the law as material cards of CalculiX, Abaqus and LS-DYNA (text only), in
+//!   the unit systems finite-element users run.
 //! - [`fe`]: the finite-element referee: a case as an axisymmetric CalculiX deck, and
 //!   CalculiX's printed output read back into f_i and the barrel radius (no files, no processes).
 //! - [`shpb`]: the SHPB case file and model (specimen between two rigid planes, forces f_i, f_t,
@@ -28,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod export;
 pub mod fe;
 pub mod limits;
 pub mod material;

@@ -607,6 +607,34 @@ pub const FD_STEP: Range = Range {
     why: "a relative step; beyond 10 % a difference no longer measures the slope",
 };
 
+/// The largest equivalent plastic strain of an exported hardening table
+/// (`export --max-plastic-strain`).
+pub const EXPORT_MAX_PLASTIC_STRAIN: Range = Range {
+    key: "export --max-plastic-strain",
+    unit: "1",
+    min: 0.0,
+    min_open: true,
+    max: 10.0,
+    max_open: false,
+    why: "a table needs a plastic range; beyond 10 no test has strained a metal",
+};
+
+/// An equivalent plastic strain rate an exported card is tabulated at (`export --rates`).
+pub const EXPORT_STRAIN_RATE: Range =
+    Range::closed("export --rates", "1/s", 0.0, 1e8, "quasi-static to plate impact");
+
+/// A temperature an exported card is tabulated at (`export --temperatures`); it must also be
+/// below the material's melting temperature.
+pub const EXPORT_TEMPERATURE: Range = Range {
+    key: "export --temperatures",
+    unit: "K",
+    min: 0.0,
+    min_open: true,
+    max: 1e4,
+    max_open: false,
+    why: "above absolute zero, below the melting temperature of every metal",
+};
+
 /// The ranges of command-line options, in the order of docs/limits.md.
 pub const OPTION_RANGES: [Range; 1] = [FD_STEP];
 

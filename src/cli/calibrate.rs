@@ -12,6 +12,7 @@ use shpb_study::calibrate::{
     calibrate_observed, CalibrateError, Curve, CurveKind, FitOptions, FitResult, Param,
     STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
 };
+use shpb_study::export::FittedRange;
 use shpb_study::material::{MaterialParams, RateMeasure};
 use shpb_study::output::csv;
 use shpb_study::output::plot::{plot_panels, Panel, Series};
@@ -31,7 +32,9 @@ use super::{bad, failed, read, CliResult};
 /// at the mean of its measured engineering strain rate `strain_rate_1_s` (1/s) over the fitted
 /// rows. The law is fitted
 /// through its homogeneous uniaxial driver, which assumes a homogeneous, frictionless,
-/// inertia-free specimen. Outputs: fit.toml ([material]), fit.csv, fit.png.
+/// inertia-free specimen. Outputs: fit.toml ([material], and the range it was fitted over
+/// in a comment line), fit.csv, fit.png, and the material cards fit.calculix.inp,
+/// fit.abaqus.inp and fit.k (SI; see `export`).
 ///
 /// Model fit (--model CASE.toml): one FILE, the TARGET, a CSV with
 ///   time_s                 sample times, s, strictly increasing (need not be uniform)
@@ -63,7 +66,8 @@ use super::{bad, failed, read, CliResult};
 /// Outputs in DIR: fit.toml ([material] and [contact] for a case file), uncertainty.toml
 /// (standard errors and correlations, Gauss–Newton), iterations.csv (iteration, parameters,
 /// objective, gradient_norm, evaluations, runs, wall_s), fit.csv (time_s and per signal the
-/// target, the model at the start and at the fit), fit.png.
+/// target, the model at the start and at the fit), fit.png, and the material cards
+/// fit.calculix.inp, fit.abaqus.inp, fit.k (SI; see `export`).
 ///
 /// Examples:
 ///   shpb-study calibrate studies/experiment.csv
@@ -321,15 +325,18 @@ fn write(args: &Args, curves: &[Curve], fit: &FitResult) -> CliResult {
     let toml = toml::to_string(&table).map_err(failed)?;
     let points: usize = curves.iter().map(Curve::len).sum();
     let kind = curves.first().map_or(CurveKind::True, |c| c.kind);
+    let range = FittedRange::of_curves(curves, &fit.material);
     let header = format!(
         "# Fitted by `shpb-study calibrate` to {} ({} curves, {points} points, {} curve); RMS error {:.4e} Pa.\n\
-         # Paste the [material] table into a case file.\n",
+         # Paste the [material] table into a case file; `shpb-study export` writes it as a finite-element card.\n{}",
         args.curves.join(", "),
         curves.len(),
         kind_name(kind),
-        fit.rms
+        fit.rms,
+        range.comment()
     );
     super::write(&dir.join("fit.toml"), (header + &toml).as_bytes())?;
+    super::export::cards_beside(dir, &fit.material, Some(&range))?;
     let strain_name = match kind {
         CurveKind::True => "strain_true",
         CurveKind::Engineering => "strain_eng",
@@ -431,5 +438,5 @@ fn report(fit: &FitResult, curves: usize, points: usize, seconds: f64, dir: &Pat
         "RMS error {:.4e} Pa, {} L-BFGS iterations, {:.3} s",
         fit.rms, fit.iterations, seconds
     );
-    println!("wrote {}/fit.toml, fit.csv, fit.png", dir.display());
+    println!("wrote {}/fit.toml, fit.csv, fit.png and the material cards", dir.display());
 }

@@ -234,6 +234,7 @@ fn write(common: &Common, fit: &ModelFit) -> CliResult {
         fit.objective.0
     );
     super::write(&dir.join("fit.toml"), (header + &toml_text).as_bytes())?;
+    super::export::cards_beside(dir, &fit.case.material, None)?;
     super::write(&dir.join("uncertainty.toml"), uncertainty_toml(fit)?.as_bytes())?;
     super::write(&dir.join("iterations.csv"), iterations_csv(fit).as_bytes())?;
     super::write(&dir.join("fit.csv"), fit_csv(fit).as_bytes())?;

@@ -6,6 +6,7 @@ mod bench;
 mod calibrate;
 mod calibrate_model;
 mod curve;
+mod export;
 mod fe_reference;
 mod gather;
 mod mesh;
@@ -35,6 +36,7 @@ use clap::{Parser, Subcommand};
 ///   shpb-study calibrate studies/experiment.csv  fit the hardening law (L-BFGS)
 ///   shpb-study calibrate --model case.toml forces.csv   ... through the MPM model
 ///   shpb-study curve -o curve.csv                the material law's uniaxial curve
+///   shpb-study export fit.toml --format abaqus -o steel.inp   the law as an FE material card
 ///   shpb-study mesh B5 -o b5.vtu                 inspect a specimen mesh in ParaView
 ///   shpb-study fe-reference studies/paper.toml   the CalculiX finite-element referee
 ///   shpb-study bench                             solver throughput
@@ -77,6 +79,8 @@ enum Command {
     ///   shpb-study mesh my_specimen.msh -o specimen.vtu
     #[command(verbatim_doc_comment)]
     Mesh(mesh::MeshArgs),
+    // The help text is the doc comment of `ExportArgs`.
+    Export(export::ExportArgs),
     // The help text is the doc comment of `FeReferenceArgs`.
     FeReference(fe_reference::FeReferenceArgs),
     // The help text is the doc comment of `SweepArgs`.
@@ -96,6 +100,7 @@ pub fn dispatch(cli: Cli) -> CliResult {
         Command::Analyze(args) => analyze::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Mesh(args) => mesh::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::FeReference(args) => fe_reference::run(&args),
         Command::Sweep(args) => sweep::sweep(&args, &shpb_study::study::SolverRunner),
         Command::RunCase(args) => run_case::run(&args),

@@ -54,6 +54,10 @@ mod calibrate_cli;
 mod calibrate_fit;
 mod calibrate_model;
 
+// Export: material cards of CalculiX, Abaqus and LS-DYNA, read back by CalculiX and an
+// independent keyword parser.
+mod export_cards;
+
 // Output: VTU/PVD files and plots.
 mod output_plot;
 mod output_vtu;
