@@ -25,9 +25,14 @@ fn field(x: f64, width: usize) -> String {
     format!("{text:>width$}")
 }
 
+/// 10-character fields.
+fn fields(values: &[f64]) -> String {
+    values.iter().map(|&v| field(v, 10)).collect()
+}
+
 /// A card of 10-character fields.
 fn card(values: &[f64]) -> String {
-    values.iter().map(|&v| field(v, 10)).collect::<String>() + "\n"
+    fields(values) + "\n"
 }
 
 /// An integer in a 10-character field.
@@ -75,7 +80,7 @@ fn mat024(x: &Export, c: f64, p: f64, lcss: usize) -> String {
         0.0,
     ]);
     text += "$        C         P      LCSS      LCSR        VP\n";
-    text += &card(&[c, p]).trim_end_matches('\n').to_string();
+    text += &fields(&[c, p]);
     text += &format!("{}{}{}\n", id(lcss), id(0), field(1.0, 10));
     text += &card(&[0.0; 8]);
     text += &card(&[0.0; 8]);
@@ -87,7 +92,7 @@ fn curve(x: &Export, lcid: usize, scale: f64) -> String {
     let mut text = String::from("*DEFINE_CURVE\n");
     text += "$     LCID      SIDR       SFA       SFO      OFFA      OFFO    DATTYP\n";
     text += &format!("{}{}", id(lcid), id(0));
-    text += &card(&[1.0, 1.0, 0.0, 0.0]).trim_end_matches('\n').to_string();
+    text += &fields(&[1.0, 1.0, 0.0, 0.0]);
     text += &format!("{}\n", id(0));
     text += "$     plastic strain (1)         yield stress\n";
     for &[a, y] in &x.table {
@@ -144,7 +149,7 @@ fn rate_table(x: &Export) -> Result<Body, ExportError> {
     ));
     let mut text = mat024(x, 0.0, 0.0, LS_DYNA_TABLE_ID);
     text += "*DEFINE_TABLE\n$     TBID       SFA      OFFA\n";
-    text += &format!("{}", id(LS_DYNA_TABLE_ID));
+    text += &id(LS_DYNA_TABLE_ID);
     text += &card(&[1.0, 0.0]);
     text += &format!("$ strain rate ({})\n", x.units.rate_unit());
     for &r in &x.rates {
@@ -228,7 +233,7 @@ fn johnson_cook(
     text += "$       CP        PC     SPALL        IT        D1        D2        D3        D4\n";
     text += &card(&[u.specific_heat(m.specific_heat / beta), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     text += "$       D5      C2/P      EROD     EFMIN    NUMINT\n";
-    text += &card(&[0.0, 0.0, 0.0, 0.0]).trim_end_matches('\n').to_string();
+    text += &fields(&[0.0, 0.0, 0.0, 0.0]);
     text += &format!("{}\n", id(0));
     Ok(Body { text, notes })
 }

@@ -3,10 +3,10 @@
 //! LS-DYNA (`*MAT_PIECEWISE_LINEAR_PLASTICITY` with its curves and tables, or
 //! `*MAT_JOHNSON_COOK`), in one of the unit systems of [`UnitSystem`].
 //!
-//! A law the format holds in closed form is written so ([`abaqus`]: `*RATE DEPENDENT`,
-//! `HARDENING=JOHNSON COOK`; [`lsdyna`]: Cowper–Symonds' C and P, `*MAT_JOHNSON_COOK`); the
-//! rest is tabulated ([`table`]: linear interpolation within 0.2 % of `y(α)`) and the card's
-//! header says so; a combination the format cannot hold is an [`ExportError::Unsupported`]
+//! A law the format holds in closed form is written so (Abaqus: `*RATE DEPENDENT`,
+//! `HARDENING=JOHNSON COOK`; LS-DYNA: Cowper–Symonds' C and P, `*MAT_JOHNSON_COOK`); the
+//! rest is tabulated ([`hardening_table`]: linear interpolation within 0.2 % of `y(α)`) and
+//! the card's header says so; a combination the format cannot hold is an [`ExportError::Unsupported`]
 //! naming the format and the card. Every card's header names the law, the units, the stress
 //! measure of its table and the range the law was fitted over ([`FittedRange`]).
 //!

@@ -70,6 +70,9 @@ fn interpolate(points: &[(f64, f64)], x: f64) -> f64 {
     y0 + (y1 - y0) * (x - x0) / (x1 - x0)
 }
 
+/// A hardening law written out in a test, in the card's stress unit.
+type Law = Box<dyn Fn(f64) -> f64>;
+
 #[test]
 fn exported_plastic_tables_interpolate_to_the_law() {
     let dir = fresh("round-trip");
@@ -79,7 +82,7 @@ fn exported_plastic_tables_interpolate_to_the_law() {
         "jc.toml",
         &["hardening = \"johnson_cook\"", "yield_stress = 792e6", "power_law_modulus = 510e6"],
     );
-    let laws: [(&Path, &str, Box<dyn Fn(f64) -> f64>); 3] = [
+    let laws: [(&Path, &str, Law); 3] = [
         (&eq10, "si", Box::new(table1_eq10)),
         (&eq10, "mm-s-tonne", Box::new(|a| table1_eq10(a) * 1e-6)),
         (&jc, "mm-ms-kg", Box::new(|a: f64| (792e6 + 510e6 * a.powf(0.26)) * 1e-9)),
@@ -98,6 +101,7 @@ fn exported_plastic_tables_interpolate_to_the_law() {
             .map(|k| 0.8 * (k as f64 / 20_000.0).powi(3))
             .map(|a| (interpolate(&points, a) / law(a) - 1.0).abs())
             .fold(0.0, f64::max);
+        eprintln!("{units}: {} points, within {worst:.2e} of the law", points.len());
         // Measured at most 1.0e-3 (the sampling's target is half of the 0.2 % tolerance).
         assert!(
             worst < 0.002,
@@ -254,14 +258,17 @@ fn calculix_follows_the_thermal_law_at_two_tabulated_temperatures() {
     );
     let rows = plastic_rows(&card);
     assert!(rows.iter().all(|r| r.len() == 3), "stress, plastic strain, temperature");
-    let mut params = MaterialParams::default();
-    params.thermal_law = shpb_study::material::ThermalLaw::JohnsonCook;
-    params.taylor_quinney = 0.0;
+    let params = MaterialParams {
+        thermal_law: shpb_study::material::ThermalLaw::JohnsonCook,
+        taylor_quinney: 0.0,
+        ..MaterialParams::default()
+    };
     for t in temperatures {
         let fe = calculix_curve(&dir, &one_element_deck(&card, 0.2, 100, Some(t)));
         let (true_stress, _) = deviations(&params, &fe, t);
         eprintln!("CalculiX at {t} K: true stress within {true_stress:.4}");
-        // Measured 0.4 % at 1000 K and 0.5 % at 673.15 K (the stress measure, as above).
+        // Measured 0.53 % at 673.15 K and 0.39 % at 1000 K (100 increments; mostly the stress
+        // measure, as above).
         assert!(true_stress < 0.01, "at {t} K the true stress is {true_stress:.4} off the tool's");
     }
 }
@@ -404,6 +411,9 @@ fn bad_requests_exit_2_naming_the_flag_the_value_and_the_range() {
     let rate = material_file(&dir, "rate.toml", &["rate_law = \"johnson_cook\""]);
     let hot = material_file(&dir, "hot.toml", &["thermal_law = \"johnson_cook\""]);
     let elastic = material_file(&dir, "elastic.toml", &["plasticity = false"]);
+    let garbled = dir.join("fit.toml");
+    std::fs::write(&garbled, "# fitted\n# fitted range: strain_rate_1_s 1e3, fast\n[material]\n")
+        .expect("write");
     let out = dir.join("card.txt");
     let o = out.to_str().expect("utf-8");
     let p = |path: &PathBuf| path.to_str().expect("utf-8").to_string();
