@@ -540,6 +540,8 @@ pub const MAX_HISTORY_ROWS: usize = 1_000_000;
 pub const MAX_STEPS: f64 = 1e7;
 /// Most material-point steps per run (steps × material points).
 pub const MAX_POINT_STEPS: f64 = 1e11;
+/// Most samples per gauge record of a bar-loaded run (record span / `gauges.sample_interval`).
+pub const MAX_RECORD_SAMPLES: f64 = 5e7;
 /// Most active background-grid nodes estimated for a run (64 bytes each, one array per thread
 /// plus one).
 pub const MAX_GRID_NODES: f64 = 2e7;
@@ -554,6 +556,8 @@ pub const MAX_MESH_ELEMENTS: usize = 10_000_000;
 pub const MAX_MESH_FILE_BYTES: u64 = 2 << 30;
 /// Largest signal or curve table, bytes (1 GiB).
 pub const MAX_TABLE_FILE_BYTES: u64 = 1 << 30;
+/// Largest measured incident pulse file (`loading.incident_pulse`), bytes.
+pub const MAX_PULSE_FILE_BYTES: u64 = 64 << 20;
 /// Largest case, study, setup or material file, bytes (16 MiB).
 pub const MAX_CONFIG_FILE_BYTES: u64 = 16 << 20;
 /// Largest snapshot .vtu that `render` reads, bytes (1 GiB).
@@ -636,7 +640,8 @@ pub const EXPORT_TEMPERATURE: Range = Range {
 };
 
 /// The ranges of command-line options, in the order of docs/limits.md.
-pub const OPTION_RANGES: [Range; 1] = [FD_STEP];
+pub const OPTION_RANGES: [Range; 4] =
+    [FD_STEP, EXPORT_MAX_PLASTIC_STRAIN, EXPORT_STRAIN_RATE, EXPORT_TEMPERATURE];
 
 /// The physical ranges of the case file, in the order of docs/limits.md.
 pub const CASE_RANGES: [Range; 30] = [
@@ -701,7 +706,7 @@ pub const SETUP_RANGES: [Range; 20] = [
 pub const FE_RANGES: [Range; 1] = [FE_GRADING];
 
 /// Every size and count limit, in the order of docs/limits.md.
-pub const COUNTS: [Count; 23] = [
+pub const COUNTS: [Count; 25] = [
     Count { source: "output.snapshots", max: MAX_SNAPSHOTS as u64, why: "one .vtu file each" },
     Count {
         source: "loading.end_time / output.history_interval (history rows)",
@@ -717,6 +722,11 @@ pub const COUNTS: [Count; 23] = [
         source: "time steps × material points",
         max: MAX_POINT_STEPS as u64,
         why: "about 16 h on 2 cores at 1.7 M point-steps/s; the paper's finest case takes 1e9",
+    },
+    Count {
+        source: "gauge record samples of a bar-loaded run (record span / gauges.sample_interval)",
+        max: MAX_RECORD_SAMPLES as u64,
+        why: "checked before the run: 3 columns of 8 bytes, 1.2 GB at the limit; studies/virtual-shpb.toml records 4 500",
     },
     Count {
         source: "grid nodes: specimen box (x and z doubled for barrelling) / grid.spacing",
@@ -742,6 +752,11 @@ pub const COUNTS: [Count; 23] = [
         source: "signal or curve CSV size, bytes",
         max: MAX_TABLE_FILE_BYTES,
         why: "1 GiB: tens of millions of samples",
+    },
+    Count {
+        source: "measured incident pulse (loading.incident_pulse) size, bytes",
+        max: MAX_PULSE_FILE_BYTES,
+        why: "64 MiB: about 2 M samples; 1 ms at 10 MHz is 10 000",
     },
     Count {
         source: "case, study, setup or material file size, bytes",
@@ -819,7 +834,7 @@ pub fn markdown_tables() -> String {
         ("Case file (`run`, `sweep`; the specimen range also holds for `mesh --diameter/--height`)", &CASE_RANGES[..]),
         ("Setup file (`analyze --setup`)", &SETUP_RANGES[..]),
         ("Finite-element referee (`fe-reference`)", &FE_RANGES[..]),
-        ("Options (`calibrate --model`)", &OPTION_RANGES[..]),
+        ("Options (`calibrate --model`, `export`)", &OPTION_RANGES[..]),
     ] {
         text += &format!("#### {title}\n\n| key | unit | allowed range | why |\n| --- | --- | --- | --- |\n");
         for r in ranges {

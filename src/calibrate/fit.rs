@@ -297,7 +297,8 @@ fn hardening_estimate(curve: &Curve, material: &mut MaterialParams) {
         }
         return;
     }
-    let tail = first.max(strain.len() - strain.len() / 3)..strain.len();
+    let tail = first.max(strain.len() - strain.len() / 3).min(strain.len().saturating_sub(1))
+        ..strain.len();
     let (slope, intercept) = line_fit(&alpha[tail.clone()], &stress[tail.clone()]);
     let h = slope.max(1e-3 * y0);
     let y_inf = intercept.max(0.1 * y0);

@@ -258,6 +258,9 @@ fn load(args: &Args) -> CliResult<(Vec<Curve>, FitOptions)> {
     Ok((curves, FitOptions { fit, base, starts: args.starts, ..FitOptions::default() }))
 }
 
+/// Fewest points of one curve (its hardening start estimate fits a line through them).
+const MIN_CURVE_POINTS: usize = 2;
+
 /// The curves of one `FILE[@RATE[@T]]` argument. A rate (temperature) given after `@`
 /// applies to every row and excludes a `strain_rate_1_s` (`initial_temperature_K`) column,
 /// except the measured rate of an `analyze` time series, which it overrides.
@@ -281,6 +284,12 @@ fn read_curves(spec: &str, kind: CurveKind, from_strain: f64) -> CliResult<Vec<C
     }
     let curves = Curve::curves_from_table(&table, kind, from_strain)
         .map_err(|e| bad(format!("{name}: {e}")))?;
+    if let Some(c) = curves.iter().find(|c| c.len() < MIN_CURVE_POINTS) {
+        let (label, n) = (c.label(), c.len());
+        return Err(bad(format!(
+            "{spec}: {label} has {n} point(s) from --from-strain on; a curve needs at least {MIN_CURVE_POINTS}"
+        )));
+    }
     curves
         .into_iter()
         .map(|c| {

@@ -2,6 +2,8 @@
 
 use super::{bad, failed, output_dir, progress_bar, CliResult};
 use clap::Args;
+use shpb_study::shpb::run::FAILED_RUN_DIR;
+use shpb_study::shpb::summary::SUMMARY_FILE;
 use shpb_study::shpb::{run_case, Case, Progress, SetupError};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -43,6 +45,11 @@ use std::time::Instant;
 /// v_t_m_per_s, bar_energy_in_J, bar_energy_out_J, and in summary.json `virtual_shpb` with
 /// analysis_error_max_rel, analysis_error_mean_rel, analysis_error_rms_Pa,
 /// equilibrium_ratio_mean_abs, mean_strain_rate_1_s and the energy balance.
+///
+/// Every check that can refuse the case runs before DIR changes, and the run writes beside the
+/// earlier outputs (DIR/.run-in-progress) until it ends: they are replaced then, or, when the
+/// run failed and DIR holds a finished ok run, kept, with the failed run's outputs in
+/// DIR/failed_run.
 ///
 /// Exit codes: 0 ok, 1 the run went unstable (outputs until then are kept), 2 bad input.
 #[derive(Args, Debug)]
@@ -94,10 +101,15 @@ pub fn run(args: &RunArgs) -> CliResult {
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }
-    if args.forces.is_custom() {
-        super::render::redraw_forces(&dir, &plot)?;
+    if let Some(e) = s.virtual_shpb.as_ref().and_then(|v| v.analysis_failed.as_ref()) {
+        eprintln!("warning: the run's own analysis of its gauge records failed: {e}");
     }
-    println!("outputs in {}", dir.display());
+    let kept = !s.is_ok() && dir.join(FAILED_RUN_DIR).join(SUMMARY_FILE).is_file();
+    let outputs = if kept { dir.join(FAILED_RUN_DIR) } else { dir.clone() };
+    if args.forces.is_custom() {
+        super::render::redraw_forces(&outputs, &plot)?;
+    }
+    println!("outputs in {}", outputs.display());
     match s.error {
         Some(e) => Err(failed(format!("run unstable: {e}"))),
         None => Ok(()),

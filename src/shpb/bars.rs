@@ -28,6 +28,11 @@ use crate::signal::{GaugeSignals, Setup, Table, TableError};
 
 /// Quiet time in the gauge record before the incident pulse reaches the incident gauge, s.
 pub const RECORD_LEAD_IN: f64 = 10e-6;
+
+/// Largest |time| of a measured pulse's first sample, s: a record's own time base (a pulse
+/// lasts microseconds to milliseconds); an absolute timestamp (1.7e9 s) leaves about 1e-7 s of
+/// resolution, coarser than the samples.
+pub const MAX_PULSE_START: f64 = 1.0;
 /// A striker whose impedance exceeds the bar's makes a staircase of pulses; for the overlap
 /// check it lasts until a step falls below this fraction of the first.
 const STAIRCASE_END: f64 = 0.01;
@@ -79,6 +84,9 @@ impl IncidentWave {
         let strain = table.column("strain")?;
         if time.len() < 2 {
             return Err(PulseError::TooShort { samples: time.len() });
+        }
+        if time[0].abs() > MAX_PULSE_START {
+            return Err(PulseError::AbsoluteTime { line: table.line_of(0), time: time[0] });
         }
         if let Some(i) = (1..time.len()).find(|&i| time[i] <= time[i - 1]) {
             return Err(PulseError::TimeNotIncreasing {
@@ -177,6 +185,14 @@ pub enum PulseError {
     /// A column is missing or holds a value that is not finite.
     #[error(transparent)]
     Table(#[from] TableError),
+    /// The first sample's time is an absolute timestamp, not a time within the record.
+    #[error("line {line}: the first sample is at time_s = {time:e} s, beyond ±{} s: give times within the record (e.g. relative to its first sample), not absolute timestamps, whose rounding swallows the sample interval", MAX_PULSE_START)]
+    AbsoluteTime {
+        /// File line of the first sample.
+        line: usize,
+        /// Its time, s.
+        time: f64,
+    },
     /// Fewer than two samples.
     #[error("the pulse has {samples} samples; at least 2 are needed")]
     TooShort {
@@ -324,10 +340,9 @@ impl BarLoading {
         let (d_i, d_t) = (s.gauges.incident_distance, s.gauges.transmitted_distance);
         let (delay_r, delay_t) = (2.0 * d_i / c0, (d_i + d_t) / c0);
         let t_end = self.time.last().copied().unwrap_or(0.0);
-        let dt = s.gauges.sample_interval;
+        let (span, dt) = record_span(s, self.record_origin, t_end);
         let start = self.record_origin - RECORD_LEAD_IN;
-        let span = gauge_record_end(s, self.record_origin, t_end) - start;
-        let samples = (span / dt * (1.0 + 1e-12)).floor() as usize + 1;
+        let samples = record_samples(span, dt) as usize;
         let volts = s.strain_per_volt().ok().flatten().map_or(1.0, f64::recip);
         let time: Vec<f64> = (0..samples).map(|k| start + k as f64 * dt).collect();
         let face = |tau: f64| tau - self.record_origin;
@@ -344,6 +359,19 @@ impl BarLoading {
             .collect();
         GaugeSignals { time, incident, transmitted }
     }
+}
+
+/// The span (s) of the gauge records of a run simulated to `t_end` whose incident pulse passes
+/// the incident gauge at `record_origin`, from [`RECORD_LEAD_IN`] before it to
+/// [`gauge_record_end`], and their sampling interval (s).
+pub fn record_span(setup: &Setup, record_origin: f64, t_end: f64) -> (f64, f64) {
+    let start = record_origin - RECORD_LEAD_IN;
+    (gauge_record_end(setup, record_origin, t_end) - start, setup.gauges.sample_interval)
+}
+
+/// Samples in a record of `span` s sampled every `interval` s (both ends included).
+pub fn record_samples(span: f64, interval: f64) -> f64 {
+    (span / interval * (1.0 + 1e-12)).floor() + 1.0
 }
 
 /// When the gauge record of a run simulated to `t_end` (s) ends on the incident gauge's time

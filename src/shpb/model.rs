@@ -6,7 +6,7 @@
 //! ([`super::bars`]): their motion follows from their contact forces, and the model keeps the
 //! bar waves and the gauge records.
 
-use super::bars::{BarLoading, IncidentWave};
+use super::bars::{record_samples, record_span, BarLoading, IncidentWave};
 use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::HistoryRow;
 use crate::limits;
@@ -79,6 +79,19 @@ pub enum ModelError {
         points: String,
         /// What to change.
         hint: &'static str,
+    },
+    /// The gauge records would hold more samples than [`crate::limits::MAX_RECORD_SAMPLES`];
+    /// nothing ran.
+    #[error("the gauge records need about {} samples (a record of {} s / gauges.sample_interval = {interval:e} s); at most {limit:e} are allowed (docs/limits.md): raise gauges.sample_interval, bring the gauges (gauges.incident_distance, gauges.transmitted_distance) closer to the specimen or shorten loading.end_time", limits::approx(*.samples), limits::approx(*.span))]
+    RecordTooLong {
+        /// Samples per record.
+        samples: f64,
+        /// The limit.
+        limit: f64,
+        /// The record's span, s.
+        span: f64,
+        /// The sampling interval, s.
+        interval: f64,
     },
     /// A fixed time step above the stable limit.
     #[error("time.dt = {dt:e} s exceeds the stable time step {stable:e} s (grid CFL and penalty limit); use a smaller dt or dt = \"auto\"")]
@@ -500,6 +513,12 @@ fn bar_loading(
     let duration = incident.duration();
     if duration >= round_trip {
         return Err(ModelError::PulseTooLong { duration, round_trip });
+    }
+    let (span, interval) = record_span(&rig, origin, case.loading.end_time);
+    let samples = record_samples(span, interval);
+    if samples.is_nan() || samples > limits::MAX_RECORD_SAMPLES {
+        let limit = limits::MAX_RECORD_SAMPLES;
+        return Err(ModelError::RecordTooLong { samples, limit, span, interval });
     }
     Ok(Some(BarLoading::new(&rig, incident, origin, n_steps)))
 }

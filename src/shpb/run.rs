@@ -73,7 +73,20 @@ pub enum SetupError {
     },
 }
 
+/// The folder inside a run's output folder where a run writes before its outputs replace the
+/// ones there.
+pub const STAGING_DIR: &str = ".run-in-progress";
+/// The folder inside a run's output folder that keeps the outputs of a run that failed over an
+/// earlier finished (ok) run, which stays in place.
+pub const FAILED_RUN_DIR: &str = "failed_run";
+
 /// Run `case`, writing its outputs into `dir`; `observe` hears the progress now and then.
+///
+/// Every check that can refuse the case (mesh, pulse file, model, time step, cost) runs before
+/// anything in `dir` changes. The run writes into `dir`/[`STAGING_DIR`]; its outputs then
+/// replace the earlier run's in `dir` (summary.json last), unless the run failed and `dir`
+/// holds a finished ok run: that one stays, and the failed run's outputs go to
+/// `dir`/[`FAILED_RUN_DIR`] (its error says so).
 ///
 /// Returns the summary (status ok, or failed with the reason when the run went unstable —
 /// what was computed until then is still written), or a [`SetupError`] when the case cannot
@@ -84,12 +97,6 @@ pub fn run_case(
     observe: &(dyn Fn(Progress) + Sync),
 ) -> Result<RunSummary, SetupError> {
     let clock = Instant::now();
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| SetupError::Io { path, source }
-    };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
-    remove_outputs(dir).map_err(io(dir))?;
     let mesh = crate::mesh::specimen_mesh(
         &case.specimen.mesh,
         case.specimen.diameter,
@@ -101,33 +108,90 @@ pub fn run_case(
         None => None,
     };
     let mut model = ShpbModel::with_incident(case, &mesh, measured)?;
-    let mut recorder = Recorder::new(case, &model, dir);
+    let staging = dir.join(STAGING_DIR);
+    fresh_dir(&staging).map_err(io_error(&staging))?;
+    let mut summary = run_model(case, &mut model, &staging, observe);
+    summary.wall_s = clock.elapsed().as_secs_f64();
+    let keep_earlier = !summary.is_ok() && RunSummary::read(dir).is_ok_and(|s| s.is_ok());
+    if keep_earlier {
+        let failed = dir.join(FAILED_RUN_DIR);
+        if let Some(e) = summary.error.as_mut() {
+            e.push_str(&format!(
+                "; the earlier finished run in {} is kept, this run's outputs are in {}",
+                dir.display(),
+                failed.display()
+            ));
+        }
+        summary.write(&staging).map_err(io_error(&staging.join(SUMMARY_FILE)))?;
+        if failed.exists() {
+            std::fs::remove_dir_all(&failed).map_err(io_error(&failed))?;
+        }
+        std::fs::rename(&staging, &failed).map_err(io_error(&failed))?;
+    } else {
+        summary.write(&staging).map_err(io_error(&staging.join(SUMMARY_FILE)))?;
+        swap_outputs(&staging, dir).map_err(io_error(dir))?;
+    }
+    Ok(summary)
+}
+
+/// A [`SetupError::Io`] about `path`.
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> SetupError {
+    let path = path.to_path_buf();
+    move |source| SetupError::Io { path, source }
+}
+
+/// Make `dir` an empty folder (removing what an interrupted run left there).
+fn fresh_dir(dir: &Path) -> std::io::Result<()> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir)?;
+    }
+    std::fs::create_dir_all(dir)
+}
+
+/// Run `model` writing into `dir`; the summary (its wall time to be set by the caller).
+fn run_model(
+    case: &Case,
+    model: &mut ShpbModel,
+    dir: &Path,
+    observe: &(dyn Fn(Progress) + Sync),
+) -> RunSummary {
+    let mut recorder = Recorder::new(case, model, dir);
     let total_steps = model.n_steps;
     let progress =
         |m: &ShpbModel| Progress { time_s: m.solver.time, steps: m.solver.steps, total_steps };
-    let result = model::run(&mut model, |m| {
+    let result = model::run(model, |m| {
         recorder.observe(m);
         if m.solver.steps % PROGRESS_EVERY_STEPS == 0 {
             observe(progress(m));
         }
     });
-    observe(progress(&model));
+    observe(progress(model));
     let mut error = result.err().map(|e| e.to_string());
-    if let Err(e) = recorder.finish(&model) {
+    if let Err(e) = recorder.finish(model) {
         error.get_or_insert(format!("writing outputs: {e}"));
     }
-    let virtual_shpb = match virtual_shpb(case, &model, &recorder.history, dir, error.is_none()) {
+    let virtual_shpb = match virtual_shpb(case, model, &recorder.history, dir, error.is_none()) {
         Ok(v) => v,
         Err(e) => {
             error.get_or_insert(format!("writing outputs: {e}"));
             None
         }
     };
-    let wall = clock.elapsed().as_secs_f64();
-    let summary =
-        RunSummary { virtual_shpb, ..summarize(case, &model, &recorder.history, error, wall) };
-    summary.write(dir).map_err(io(&dir.join(SUMMARY_FILE)))?;
-    Ok(summary)
+    RunSummary { virtual_shpb, ..summarize(case, model, &recorder.history, error, 0.0) }
+}
+
+/// Replace the outputs of an earlier run in `dir` by those in `staging` (summary.json removed
+/// first and moved in last, so that a half-swapped folder never looks finished), then remove
+/// `staging`. Other files in `dir` stay.
+fn swap_outputs(staging: &Path, dir: &Path) -> std::io::Result<()> {
+    remove_outputs(dir)?;
+    let mut names: Vec<std::ffi::OsString> =
+        std::fs::read_dir(staging)?.map(|e| e.map(|e| e.file_name())).collect::<Result<_, _>>()?;
+    names.sort_by_key(|n| n == SUMMARY_FILE);
+    for name in &names {
+        std::fs::rename(staging.join(name), dir.join(name))?;
+    }
+    std::fs::remove_dir(staging)
 }
 
 /// Remove what an earlier run wrote into `dir` (summary.json first, so that a half-cleaned
@@ -329,8 +393,8 @@ fn part_snapshot(m: &ShpbModel) -> VtuPiece {
 /// wave and the time of its first sample (s).
 pub fn read_pulse(path: &Path) -> Result<(IncidentWave, f64), SetupError> {
     let pulse = |source: PulseError| SetupError::Pulse { path: path.to_path_buf(), source };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| pulse(PulseError::Unreadable(e.to_string())))?;
+    let text = crate::limits::read_text(path, crate::limits::MAX_PULSE_FILE_BYTES)
+        .map_err(|e| pulse(PulseError::Unreadable(e.to_string())))?;
     let table = Table::parse(&text).map_err(|e| pulse(PulseError::Table(e)))?;
     IncidentWave::measured(&table).map_err(pulse)
 }
@@ -362,6 +426,7 @@ fn virtual_shpb(
         bar_energy_in_J: energy_in,
         bar_energy_out_J: energy_out,
         energy_balance_rel: (net - held) / net,
+        signals_rows: Some(signals.time.len()),
         ..VirtualShpbSummary::default()
     };
     if !ok {

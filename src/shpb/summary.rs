@@ -250,6 +250,9 @@ pub struct VirtualShpbSummary {
     /// (in − out − elastic − kinetic − plastic − contact energy) / (in − out) at the end (the
     /// dissipation of friction, not tracked, is part of it).
     pub energy_balance_rel: f64,
+    /// Rows of signals.csv (samples per gauge record), to check the file against.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub signals_rows: Option<usize>,
 }
 
 /// How a run ended (`"ok"` or `"failed"` in summary.json).

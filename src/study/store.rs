@@ -5,6 +5,7 @@
 
 use crate::output::frame::{write_csv, write_parquet, FrameError};
 use crate::output::remove_files;
+use crate::shpb::run::SIGNALS_FILE;
 use crate::shpb::summary::HISTORY_FILE;
 use crate::shpb::{RunSummary, SummaryError, HISTORY_COLUMNS};
 use crate::signal::Table;
@@ -85,8 +86,9 @@ pub enum CaseState {
 }
 
 impl CaseRecord {
-    /// The case folder, checked: summary.json parses, and history.csv (when the summary says it
-    /// has rows) parses with exactly that many rows, ending at the time the summary reached.
+    /// The case folder, checked: summary.json parses, history.csv (when the summary says it
+    /// has rows) parses with exactly that many rows, ending at the time the summary reached,
+    /// and a bar-loaded run's signals.csv parses with the rows the summary states.
     pub fn state(&self) -> CaseState {
         let summary = match RunSummary::read(&self.dir) {
             Ok(s) => s,
@@ -95,7 +97,9 @@ impl CaseRecord {
             }
             Err(e) => return CaseState::Corrupt(e.to_string()),
         };
-        match check_history(&summary, self.history().as_ref()) {
+        let checked = check_history(&summary, self.history().as_ref())
+            .and_then(|()| check_signals(&summary, &self.dir));
+        match checked {
             Ok(()) => CaseState::Finished(Box::new(summary)),
             Err(reason) => CaseState::Corrupt(reason),
         }
@@ -139,6 +143,22 @@ fn check_history(summary: &RunSummary, history: Option<&Table>) -> Result<(), St
         return Err(format!(
             "{HISTORY_FILE} ends at {last:e} s, summary.json states {reached:e} s"
         ));
+    }
+    Ok(())
+}
+
+/// Does a bar-loaded run's signals.csv (which a gauge fit reads) parse with the rows its
+/// summary states (at least one where an older summary states none)?
+fn check_signals(summary: &RunSummary, dir: &Path) -> Result<(), String> {
+    let Some(bars) = &summary.virtual_shpb else { return Ok(()) };
+    let text = std::fs::read_to_string(dir.join(SIGNALS_FILE)).ok();
+    let Some(signals) = text.and_then(|t| Table::parse(&t).ok()) else {
+        return Err(format!("{SIGNALS_FILE} is missing or does not parse"));
+    };
+    let stated = bars.signals_rows.unwrap_or(1);
+    let rows = signals.len();
+    if rows != stated && (bars.signals_rows.is_some() || rows == 0) {
+        return Err(format!("{SIGNALS_FILE} has {rows} rows, summary.json states {stated}"));
     }
     Ok(())
 }

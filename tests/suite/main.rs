@@ -58,6 +58,10 @@ mod calibrate_model;
 // independent keyword parser.
 mod export_cards;
 
+// Hostile runs: refused runs keep finished results, truncated gauge records, short curves, and
+// the replayed corpus of tests/hostile/.
+mod hostile_runs;
+
 // Output: VTU/PVD files and plots.
 mod output_plot;
 mod output_vtu;
