@@ -135,6 +135,7 @@ pub fn run(args: &Args) -> CliResult {
     }
     let (curves, options) = load(args)?;
     super::output_dir(&args.output)?;
+    let _lock = super::lock_dir(&args.output)?;
     let clock = Instant::now();
     let bar = indicatif::ProgressBar::new(options.starts as u64);
     if options.starts > 1 {
@@ -190,6 +191,7 @@ fn run_model(case: &Path, args: &Args) -> CliResult {
         output: &args.output,
         curve: CurveArgs { kind, from_strain: args.from_strain },
     };
+    let _lock = super::lock_dir(&args.output)?;
     super::calibrate_model::run(case, &common, &args.model)
 }
 

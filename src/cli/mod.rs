@@ -168,6 +168,12 @@ pub fn output_dir(dir: &std::path::Path) -> CliResult {
         .map_err(|e| bad(format!("-o {shown}: cannot write there: {e}")))
 }
 
+/// Lock the results folder `dir` for this process (see [`shpb_study::output::lock`]): a second
+/// writer fails with the holder's process id.
+pub fn lock_dir(dir: &std::path::Path) -> CliResult<shpb_study::output::lock::FolderLock> {
+    shpb_study::output::lock::FolderLock::acquire(dir).map_err(failed)
+}
+
 /// Check, before any work, that `path` can be written as an output file: not a folder, in a
 /// folder that can be created and written to.
 pub fn output_file(path: &std::path::Path) -> CliResult {

@@ -64,7 +64,12 @@ use std::path::{Path, PathBuf};
 /// case_id is a hash of the fully resolved case. Re-running skips finished cases (those with a
 /// summary.json, failed ones included; --force, or deleting a case folder, redoes them), so an
 /// interrupted study resumes where it stopped. A failed case is recorded with its reason and
-/// the others go on (exit code 1 if any failed).
+/// the others go on (exit code 1 if any failed). A case counts as finished when its
+/// summary.json agrees with its history.csv and, bar-loaded, its signals.csv.
+///
+/// While a study runs, results/<name>/.shpb-study.lock holds its process id: a second sweep (or
+/// calibrate) into the same folder exits 1 naming that process; a lock left by a process that
+/// no longer runs is taken over.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct SweepArgs {
@@ -98,6 +103,7 @@ pub fn sweep(args: &SweepArgs, runner: &dyn CaseRunner) -> CliResult {
     if args.slurm.enabled() {
         return super::slurm::sweep_on_slurm(&args.study, &spec, &cases, &out_dir, &args.slurm);
     }
+    let _lock = super::lock_dir(&out_dir)?;
     let opts = RunOptions { jobs: args.jobs, force: args.force, progress: true };
     let report = run_study(&spec, &cases, &out_dir, runner, &opts).map_err(failed)?;
     let _ = writeln!(

@@ -1,10 +1,12 @@
 //! Writers only: atomic file writes, CSV text, tables (CSV, Parquet), ParaView snapshots
-//! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG) and self-contained HTML pages.
+//! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG), self-contained HTML pages, and the
+//! lock of a results folder.
 //! Nothing here knows of cases or studies.
 
 pub mod csv;
 pub mod frame;
 pub mod html;
+pub mod lock;
 pub mod picture;
 pub mod plot;
 pub mod vtu;

@@ -196,3 +196,32 @@ fn the_hostile_corpus_is_refused_with_its_reasons() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_second_writer_of_a_results_folder_is_refused_and_a_dead_ones_lock_taken_over() {
+    use shpb_study::output::lock::LOCK_FILE;
+    let dir = scratch("lock");
+    let curve = dir.join("curve.csv");
+    let mut text = String::from("strain,stress_MPa\n");
+    for k in 1..=20 {
+        let strain = 0.01 * k as f64;
+        text += &format!("{strain},{}\n", 600.0 + 800.0 * strain);
+    }
+    std::fs::write(&curve, text).unwrap();
+    let out = dir.join("fit");
+    std::fs::create_dir_all(&out).unwrap();
+    let args = ["calibrate", curve.to_str().unwrap(), "--fit", "y0", "-o", out.to_str().unwrap()];
+    // This test process is alive and is not the child: it holds the folder.
+    let me = std::process::id();
+    std::fs::write(out.join(LOCK_FILE), format!("{me}\n")).unwrap();
+    let (code, text) = shpb_study(&args);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains(&format!("process {me}")) && text.contains(LOCK_FILE), "{text}");
+    assert!(!out.join("fit.toml").exists(), "{text}");
+    // A lock of a process that does not run (beyond the kernel's pid_max) is taken over.
+    std::fs::write(out.join(LOCK_FILE), "4999999\n").unwrap();
+    let (code, text) = shpb_study(&args);
+    assert_eq!(code, 0, "{text}");
+    assert!(out.join("fit.toml").is_file() && !out.join(LOCK_FILE).exists(), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
