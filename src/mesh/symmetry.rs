@@ -90,8 +90,8 @@ impl MeshPart<'_> {
 /// The elements of `mesh` on the positive side of every mirror plane of `symmetry`, with the
 /// nodes within round-off of a plane put on it; the mesh itself for [`Symmetry::None`].
 ///
-/// Errors unless the mesh is mirror-symmetric about each plane (every element centroid has
-/// its mirror image) and no element crosses a plane (the planes must be element faces, e.g. an
+/// Errors unless the mesh is mirror-symmetric about each plane (every element centroid and
+/// every node has its mirror image) and no element crosses a plane (the planes must be element faces, e.g. an
 /// even `n` of the O-grid presets).
 pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<MeshPart<'_>, MeshError> {
     let axes = symmetry.mirror_axes();
@@ -103,8 +103,16 @@ pub fn symmetric_part(mesh: &HexMesh, symmetry: Symmetry) -> Result<MeshPart<'_>
         (0..mesh.cells.len()).map(|i| mesh.corners(i).iter().sum::<Vector3<f64>>() / 8.0).collect();
     let key = |x: &Vector3<f64>| x.map(|v| (v / tol).round() as i64);
     let keys: HashSet<Vector3<i64>> = centroids.iter().map(key).collect();
+    let node_keys: HashSet<Vector3<i64>> = mesh.nodes.iter().map(key).collect();
     for d in (0..3).filter(|&d| axes[d]) {
-        check_mirror_images(&centroids, &keys, key, d)?;
+        let not_mirrored = |element| MeshError::NotMirrorSymmetric { element, plane: PLANES[d] };
+        if let Some(element) = missing_image(&centroids, &keys, key, d) {
+            return Err(not_mirrored(element));
+        }
+        if let Some(node) = missing_image(&mesh.nodes, &node_keys, key, d) {
+            let element = mesh.cells.iter().position(|c| c.contains(&node)).unwrap_or(0);
+            return Err(not_mirrored(element));
+        }
     }
     let mut kept = Vec::new();
     for (element, c) in centroids.iter().enumerate() {
@@ -131,29 +139,25 @@ fn crosses(mesh: &HexMesh, element: usize, c: f64, d: usize, tol: f64) -> bool {
     c.abs() <= tol || mesh.corners(element).iter().any(|x| x[d] * side < -tol)
 }
 
-/// Check that every centroid has its mirror image about the plane x_d = 0 among the `keys` of
-/// all centroids (positions rounded by `key`, found within one rounding step).
-fn check_mirror_images(
-    centroids: &[Vector3<f64>],
+/// The first of `points` without a mirror image about the plane x_d = 0 among the `keys` of
+/// all of them (positions rounded by `key`, found within one rounding step), if any.
+fn missing_image(
+    points: &[Vector3<f64>],
     keys: &HashSet<Vector3<i64>>,
     key: impl Fn(&Vector3<f64>) -> Vector3<i64>,
     d: usize,
-) -> Result<(), MeshError> {
+) -> Option<usize> {
     let near = |k: Vector3<i64>| {
         (0..27).any(|n| {
             let shift = Vector3::new(n / 9 - 1, (n / 3) % 3 - 1, n % 3 - 1);
             keys.contains(&(k + shift))
         })
     };
-    let missing = centroids.iter().position(|c| {
+    points.iter().position(|c| {
         let mut image = *c;
         image[d] = -image[d];
         !near(key(&image))
-    });
-    match missing {
-        Some(element) => Err(MeshError::NotMirrorSymmetric { element, plane: PLANES[d] }),
-        None => Ok(()),
-    }
+    })
 }
 
 /// The mesh of the `cells` kept, with only their nodes, and node coordinates within `tol` of a
@@ -217,5 +221,26 @@ mod tests {
         let err = symmetric_part(&shifted, Symmetry::Quarter).expect_err("off centre");
         assert!(matches!(err, MeshError::NotMirrorSymmetric { plane: "z = 0", .. }), "{err}");
         assert_eq!(*symmetric_part(&shifted, Symmetry::None).expect("whole").mesh, shifted);
+    }
+
+    #[test]
+    fn nodes_that_are_not_mirror_images_are_refused_though_the_centroids_are() {
+        // Two unit bricks side by side across x = 0. The nodes of each outer face moved in z,
+        // +0.1 / -0.1 at y = 0 / 1 on the left and the other way on the right: every centroid
+        // stays where it was (a mirror image), the nodes do not.
+        let mut mesh = crate::mesh::box_mesh([2, 1, 1], [2.0, 1.0, 1.0], 0.0);
+        mesh.nodes.iter_mut().for_each(|x| x.x -= 1.0);
+        let whole = symmetric_part(&mesh, Symmetry::Half).expect("symmetric bricks");
+        assert_eq!(whole.mesh.cells.len(), 1);
+        for x in mesh.nodes.iter_mut() {
+            if (x.x + 1.0).abs() < 1e-12 {
+                x.z += if x.y < 0.5 { 0.1 } else { -0.1 };
+            }
+            if (x.x - 1.0).abs() < 1e-12 {
+                x.z += if x.y < 0.5 { -0.1 } else { 0.1 };
+            }
+        }
+        let err = symmetric_part(&mesh, Symmetry::Half).expect_err("nodes not mirrored");
+        assert!(matches!(err, MeshError::NotMirrorSymmetric { plane: "x = 0", .. }), "{err}");
     }
 }
