@@ -179,15 +179,13 @@ pub const POWER_LAW_MODULUS: Range = Range::closed(
     "none (0) to the order of the ideal strength; a value in MPa is 1e6 × too small",
 );
 /// Johnson–Cook hardening exponent n.
-pub const POWER_LAW_EXPONENT: Range = Range {
-    key: "material.power_law_exponent",
-    unit: "1",
-    min: 0.0,
-    min_open: true,
-    max: 1.0,
-    max_open: false,
-    why: "the power law hardens with a falling slope for 0 < n <= 1 (metals 0.05 to 0.6)",
-};
+pub const POWER_LAW_EXPONENT: Range = Range::closed(
+    "material.power_law_exponent",
+    "1",
+    0.01,
+    1.0,
+    "the power law hardens with a falling slope for 0 < n <= 1 (metals 0.05 to 0.6); below 0.01 its slope at yield is beyond what the return map resolves",
+);
 /// Johnson–Cook rate sensitivity C.
 pub const RATE_SENSITIVITY: Range = Range::closed(
     "material.rate_sensitivity",
@@ -203,6 +201,14 @@ pub const REFERENCE_STRAIN_RATE: Range = Range::closed(
     1e-8,
     1e8,
     "creep (1e-8 1/s) to plate impact (1e8 1/s)",
+);
+/// The strain rate of the uniaxial driver (`curve --strain-rate`).
+pub const CURVE_STRAIN_RATE: Range = Range::closed(
+    "curve --strain-rate",
+    "1/s",
+    1e-8,
+    1e8,
+    "creep (1e-8 1/s) to plate impact (1e8 1/s), as material.reference_strain_rate",
 );
 /// Cowper–Symonds rate D.
 pub const COWPER_SYMONDS_RATE: Range = Range::closed(
@@ -221,15 +227,13 @@ pub const COWPER_SYMONDS_EXPONENT: Range = Range::closed(
     "the published p of metals lie between 1 and 15",
 );
 /// Johnson–Cook thermal softening exponent m.
-pub const THERMAL_SOFTENING_EXPONENT: Range = Range {
-    key: "material.thermal_softening_exponent",
-    unit: "1",
-    min: 0.0,
-    min_open: true,
-    max: 10.0,
-    max_open: false,
-    why: "the published m of metals lie between 0.5 and 2",
-};
+pub const THERMAL_SOFTENING_EXPONENT: Range = Range::closed(
+    "material.thermal_softening_exponent",
+    "1",
+    0.01,
+    10.0,
+    "the published m of metals lie between 0.5 and 2; below 0.01 the material has no strength above T_ref",
+);
 /// Johnson–Cook reference temperature T_ref.
 pub const REFERENCE_TEMPERATURE: Range = Range::closed(
     "material.reference_temperature",
@@ -640,8 +644,8 @@ pub const EXPORT_TEMPERATURE: Range = Range {
 };
 
 /// The ranges of command-line options, in the order of docs/limits.md.
-pub const OPTION_RANGES: [Range; 4] =
-    [FD_STEP, EXPORT_MAX_PLASTIC_STRAIN, EXPORT_STRAIN_RATE, EXPORT_TEMPERATURE];
+pub const OPTION_RANGES: [Range; 5] =
+    [FD_STEP, EXPORT_MAX_PLASTIC_STRAIN, EXPORT_STRAIN_RATE, EXPORT_TEMPERATURE, CURVE_STRAIN_RATE];
 
 /// The physical ranges of the case file, in the order of docs/limits.md.
 pub const CASE_RANGES: [Range; 30] = [
@@ -834,7 +838,7 @@ pub fn markdown_tables() -> String {
         ("Case file (`run`, `sweep`; the specimen range also holds for `mesh --diameter/--height`)", &CASE_RANGES[..]),
         ("Setup file (`analyze --setup`)", &SETUP_RANGES[..]),
         ("Finite-element referee (`fe-reference`)", &FE_RANGES[..]),
-        ("Options (`calibrate --model`, `export`)", &OPTION_RANGES[..]),
+        ("Options (`calibrate --model`, `export`, `curve`)", &OPTION_RANGES[..]),
     ] {
         text += &format!("#### {title}\n\n| key | unit | allowed range | why |\n| --- | --- | --- | --- |\n");
         for r in ranges {

@@ -105,8 +105,10 @@ pub fn run(args: &CurveArgs) -> CliResult {
 
 /// The driver's loading from --strain-rate and --temperature (checked: bad input, exit 2).
 fn loading(args: &CurveArgs, params: &MaterialParams) -> CliResult<UniaxialLoading> {
-    if let Some(rate) = args.strain_rate.filter(|r| !(r.is_finite() && *r > 0.0)) {
-        return Err(bad(format!("--strain-rate {rate} must be finite and > 0 (1/s)")));
+    let range = &shpb_study::limits::CURVE_STRAIN_RATE;
+    if let Some(rate) = args.strain_rate.filter(|r| !range.contains(*r)) {
+        let allowed = range.allowed();
+        return Err(bad(format!("--strain-rate {rate:e} 1/s {allowed}")));
     }
     let temperature = args.temperature.unwrap_or(params.initial_temperature);
     let melting = params.melting_temperature;

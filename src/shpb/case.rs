@@ -719,7 +719,7 @@ pub fn check_folder_name(key: &str, name: &str) -> Result<(), CaseError> {
         && name != "."
         && name != ".."
         && !name.contains(['/', '\\'])
-        && !name.chars().any(char::is_control)
+        && !name.chars().any(|c| c.is_control() || is_invisible_format(c))
         && name.len() <= 255;
     if plain {
         return Ok(());
@@ -727,9 +727,15 @@ pub fn check_folder_name(key: &str, name: &str) -> Result<(), CaseError> {
     Err(CaseError::Invalid {
         key: key.into(),
         value: format!("{name:?}"),
-        allowed: "must be a plain, non-empty folder name (no '/', '\\', '..'; at most 255 bytes)"
+        allowed: "must be a plain, non-empty folder name (no '/', '\\', '..', control or direction-override characters; at most 255 bytes)"
             .into(),
     })
+}
+
+/// Bidirectional overrides, isolates and marks and zero-width characters: they make a name
+/// display as another.
+fn is_invisible_format(c: char) -> bool {
+    matches!(c, '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{061C}' | '\u{FEFF}')
 }
 
 /// True for the mesh preset names `B0`…`B6`.

@@ -524,7 +524,7 @@ fn bar_loading(
 }
 
 /// The specimen's extent against the specimen-size range (a mesh file in mm is 1000 × too
-/// large), the grid against the specimen ([`crate::shpb::case::check_grid`]) and an explicit
+/// large) and, between bars, against the bars' diameter, the grid against the specimen ([`crate::shpb::case::check_grid`]) and an explicit
 /// penalty against the automatic one `auto` ([`crate::limits::PENALTY_FACTOR`]).
 fn check_size(
     spacing: &[f64; 3],
@@ -552,6 +552,18 @@ fn check_size(
                 ),
             });
         }
+    }
+    let across = extent.x.max(extent.z);
+    if case.loading.kind == LoadingKind::Bars && across > case.bars.diameter * (1.0 + 1e-9) {
+        return Err(CaseError::Invalid {
+            key: "specimen.mesh".into(),
+            value: format!("{:?}", case.specimen.mesh),
+            allowed: format!(
+                "the mesh spans {} m across (x, z), which must be <= bars.diameter = {} m: the specimen sits on the bar face",
+                limits::number(across),
+                limits::number(case.bars.diameter)
+            ),
+        });
     }
     crate::shpb::case::check_grid(*spacing, extent.into(), "the specimen mesh")?;
     if case.contact.penalty.value().is_some() && !limits::PENALTY_FACTOR.contains(penalty / auto) {

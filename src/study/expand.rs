@@ -185,7 +185,7 @@ pub fn case_id(case: &Case) -> String {
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
-/// Write `v` as JSON with object keys sorted.
+/// Write `v` as JSON with object keys sorted and −0.0 as 0.0.
 fn canonical_json(v: &Value, out: &mut String) {
     match v {
         Value::Object(map) => {
@@ -211,6 +211,10 @@ fn canonical_json(v: &Value, out: &mut String) {
                 canonical_json(item, out);
             }
             out.push(']');
+        }
+        // −0.0 is the same case as 0.0 (e.g. friction): one id.
+        Value::Number(n) if n.as_f64().is_some_and(|v| v == 0.0 && v.is_sign_negative()) => {
+            out.push_str(&Value::from(0.0).to_string())
         }
         scalar => out.push_str(&scalar.to_string()),
     }

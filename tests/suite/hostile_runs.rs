@@ -39,6 +39,9 @@ fn small_case(extra: &[(&str, &str)]) -> String {
     text
 }
 
+/// A refused case: what it is, its lines (section, line), a substring of its message.
+type Refused = (&'static str, &'static [(&'static str, &'static str)], &'static str);
+
 fn bytes(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -59,7 +62,7 @@ fn a_refused_run_over_a_finished_one_leaves_its_results() {
         .map(|name| (name, bytes(&out.join(name))))
         .collect();
     std::fs::write(dir.join("flat.csv"), "time_s,strain\n0,0\n1e-6,0\n").unwrap();
-    let refused: [(&str, &[(&str, &str)], &str); 5] = [
+    let refused: [Refused; 5] = [
         ("a missing mesh file", &[("specimen", "mesh = \"missing.msh\"")], "missing.msh"),
         ("dt above the stable limit", &[("time", "dt = 1e-6")], "exceeds the stable time step"),
         ("a symmetry the mesh lacks", &[("specimen", "symmetry = \"half\"")], "symmetry"),
@@ -224,4 +227,15 @@ fn a_second_writer_of_a_results_folder_is_refused_and_a_dead_ones_lock_taken_ove
     assert_eq!(code, 0, "{text}");
     assert!(out.join("fit.toml").is_file() && !out.join(LOCK_FILE).exists(), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn friction_zero_and_negative_zero_are_one_case() {
+    let mut case = Case::default();
+    case.contact.friction = 0.0;
+    let positive = shpb_study::study::case_id(&case);
+    case.contact.friction = -0.0;
+    assert_eq!(shpb_study::study::case_id(&case), positive);
+    case.contact.friction = 0.1;
+    assert_ne!(shpb_study::study::case_id(&case), positive);
 }
