@@ -313,7 +313,7 @@ fn friction_raises_the_analysed_curve() {
     assert!(errors[0] < errors[1] && errors[1] < errors[2], "{errors:?}");
 }
 
-/// A runner that writes a history and a bar-loaded summary whose analysis error is
+/// A runner that writes a history, gauge records and a bar-loaded summary whose analysis error is
 /// `μ · height / diameter` (no solver), so that the tables and the plot can be checked.
 struct FakeBars;
 
@@ -322,6 +322,8 @@ impl CaseRunner for FakeBars {
         let header = shpb_study::shpb::HISTORY_COLUMNS.join(",");
         let row = vec!["0"; shpb_study::shpb::HISTORY_COLUMNS.len()].join(",");
         std::fs::write(dir.join("history.csv"), format!("{header}\n{row}\n")).expect("history");
+        let signals = "time_s,incident,transmitted\n0,0,0\n";
+        std::fs::write(dir.join("signals.csv"), signals).expect("signals");
         let error = case.contact.friction * case.specimen.height / case.specimen.diameter;
         let summary = RunSummary {
             status: RunStatus::Ok,
@@ -331,6 +333,7 @@ impl CaseRunner for FakeBars {
             virtual_shpb: Some(VirtualShpbSummary {
                 analysis_error_mean_rel: Some(error),
                 analysis_error_max_rel: Some(2.0 * error),
+                signals_rows: Some(1),
                 ..VirtualShpbSummary::default()
             }),
             ..RunSummary::failed(case, "", 0.0)
