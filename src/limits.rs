@@ -81,6 +81,15 @@ impl Range {
     }
 }
 
+/// `text` as shown in a message: at most 60 characters, a longer one cut with its length.
+pub fn shorten(text: &str) -> String {
+    const SHOWN: usize = 60;
+    match text.char_indices().nth(SHOWN) {
+        Some((end, _)) => format!("{}… ({} bytes)", &text[..end], text.len()),
+        None => text.to_string(),
+    }
+}
+
 /// A number as a person writes it: plain between 0.001 and 10 000, else `1e6` style.
 pub fn number(v: f64) -> String {
     if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e4) {

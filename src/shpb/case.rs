@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Either the keyword `"auto"` or an explicit value.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum AutoOr<T> {
     /// An explicit value.
@@ -29,6 +29,28 @@ pub enum AutoKeyword {
     /// `"auto"`.
     #[serde(rename = "auto")]
     Auto,
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for AutoOr<T> {
+    /// A value of `T`, or the string `"auto"`; anything else is named in the error.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw<T> {
+            Value(T),
+            Text(String),
+        }
+        match Raw::<T>::deserialize(d) {
+            Ok(Raw::Value(v)) => Ok(AutoOr::Value(v)),
+            Ok(Raw::Text(text)) if text == "auto" => Ok(AutoOr::Auto(AutoKeyword::Auto)),
+            Ok(Raw::Text(text)) => Err(D::Error::custom(format!(
+                "{:?} is neither a number nor \"auto\" (lower case)",
+                crate::limits::shorten(&text)
+            ))),
+            Err(_) => Err(D::Error::custom("must be a number or \"auto\"")),
+        }
+    }
 }
 
 impl<T: Copy> AutoOr<T> {
@@ -388,7 +410,8 @@ fn toml_message(e: &toml::de::Error, text: &str) -> String {
             let line_start = before.rfind('\n').map_or(0, |i| i + 1);
             let col = before.len() - line_start + 1;
             // Quote the offending line, so the message names the key even for a type error.
-            let source = text[line_start..].lines().next().unwrap_or("").trim();
+            let source =
+                crate::limits::shorten(text[line_start..].lines().next().unwrap_or("").trim());
             format!("line {line}, column {col}: {msg} (in `{source}`)")
         }
         None => msg,

@@ -239,3 +239,16 @@ fn friction_zero_and_negative_zero_are_one_case() {
     case.contact.friction = 0.1;
     assert_ne!(shpb_study::study::case_id(&case), positive);
 }
+
+#[test]
+fn a_30_kb_value_is_not_echoed_in_full() {
+    let dir = scratch("long");
+    let case = dir.join("case.toml");
+    let long = "a".repeat(30_000);
+    std::fs::write(&case, format!("name = \"x\"\n[time]\ndt = \"{long}\"\n")).unwrap();
+    let out = dir.join("out");
+    let (code, text) = shpb_study(&["run", case.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.len() < 1_000 && text.contains("line 3") && text.contains("bytes)"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
