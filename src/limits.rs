@@ -81,6 +81,15 @@ impl Range {
     }
 }
 
+/// `text` as shown in a message: at most 60 characters, a longer one cut with its length.
+pub fn shorten(text: &str) -> String {
+    const SHOWN: usize = 60;
+    match text.char_indices().nth(SHOWN) {
+        Some((end, _)) => format!("{}… ({} bytes)", &text[..end], text.len()),
+        None => text.to_string(),
+    }
+}
+
 /// A number as a person writes it: plain between 0.001 and 10 000, else `1e6` style.
 pub fn number(v: f64) -> String {
     if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e4) {
@@ -179,15 +188,13 @@ pub const POWER_LAW_MODULUS: Range = Range::closed(
     "none (0) to the order of the ideal strength; a value in MPa is 1e6 × too small",
 );
 /// Johnson–Cook hardening exponent n.
-pub const POWER_LAW_EXPONENT: Range = Range {
-    key: "material.power_law_exponent",
-    unit: "1",
-    min: 0.0,
-    min_open: true,
-    max: 1.0,
-    max_open: false,
-    why: "the power law hardens with a falling slope for 0 < n <= 1 (metals 0.05 to 0.6)",
-};
+pub const POWER_LAW_EXPONENT: Range = Range::closed(
+    "material.power_law_exponent",
+    "1",
+    0.01,
+    1.0,
+    "the power law hardens with a falling slope for 0 < n <= 1 (metals 0.05 to 0.6); below 0.01 its slope at yield is beyond what the return map resolves",
+);
 /// Johnson–Cook rate sensitivity C.
 pub const RATE_SENSITIVITY: Range = Range::closed(
     "material.rate_sensitivity",
@@ -203,6 +210,14 @@ pub const REFERENCE_STRAIN_RATE: Range = Range::closed(
     1e-8,
     1e8,
     "creep (1e-8 1/s) to plate impact (1e8 1/s)",
+);
+/// The strain rate of the uniaxial driver (`curve --strain-rate`).
+pub const CURVE_STRAIN_RATE: Range = Range::closed(
+    "curve --strain-rate",
+    "1/s",
+    1e-8,
+    1e8,
+    "creep (1e-8 1/s) to plate impact (1e8 1/s), as material.reference_strain_rate",
 );
 /// Cowper–Symonds rate D.
 pub const COWPER_SYMONDS_RATE: Range = Range::closed(
@@ -221,15 +236,13 @@ pub const COWPER_SYMONDS_EXPONENT: Range = Range::closed(
     "the published p of metals lie between 1 and 15",
 );
 /// Johnson–Cook thermal softening exponent m.
-pub const THERMAL_SOFTENING_EXPONENT: Range = Range {
-    key: "material.thermal_softening_exponent",
-    unit: "1",
-    min: 0.0,
-    min_open: true,
-    max: 10.0,
-    max_open: false,
-    why: "the published m of metals lie between 0.5 and 2",
-};
+pub const THERMAL_SOFTENING_EXPONENT: Range = Range::closed(
+    "material.thermal_softening_exponent",
+    "1",
+    0.01,
+    10.0,
+    "the published m of metals lie between 0.5 and 2; below 0.01 the material has no strength above T_ref",
+);
 /// Johnson–Cook reference temperature T_ref.
 pub const REFERENCE_TEMPERATURE: Range = Range::closed(
     "material.reference_temperature",
@@ -550,6 +563,8 @@ pub const MAX_HISTORY_ROWS: usize = 1_000_000;
 pub const MAX_STEPS: f64 = 1e7;
 /// Most material-point steps per run (steps × material points).
 pub const MAX_POINT_STEPS: f64 = 1e11;
+/// Most samples per gauge record of a bar-loaded run (record span / `gauges.sample_interval`).
+pub const MAX_RECORD_SAMPLES: f64 = 5e7;
 /// Most active background-grid nodes estimated for a run (64 bytes each, one array per thread
 /// plus one).
 pub const MAX_GRID_NODES: f64 = 2e7;
@@ -564,6 +579,8 @@ pub const MAX_MESH_ELEMENTS: usize = 10_000_000;
 pub const MAX_MESH_FILE_BYTES: u64 = 2 << 30;
 /// Largest signal or curve table, bytes (1 GiB).
 pub const MAX_TABLE_FILE_BYTES: u64 = 1 << 30;
+/// Largest measured incident pulse file (`loading.incident_pulse`), bytes.
+pub const MAX_PULSE_FILE_BYTES: u64 = 64 << 20;
 /// Largest case, study, setup or material file, bytes (16 MiB).
 pub const MAX_CONFIG_FILE_BYTES: u64 = 16 << 20;
 /// Largest snapshot .vtu that `render` reads, bytes (1 GiB).
@@ -617,8 +634,37 @@ pub const FD_STEP: Range = Range {
     why: "a relative step; beyond 10 % a difference no longer measures the slope",
 };
 
+/// The largest equivalent plastic strain of an exported hardening table
+/// (`export --max-plastic-strain`).
+pub const EXPORT_MAX_PLASTIC_STRAIN: Range = Range {
+    key: "export --max-plastic-strain",
+    unit: "1",
+    min: 0.0,
+    min_open: true,
+    max: 10.0,
+    max_open: false,
+    why: "a table needs a plastic range; beyond 10 no test has strained a metal",
+};
+
+/// An equivalent plastic strain rate an exported card is tabulated at (`export --rates`).
+pub const EXPORT_STRAIN_RATE: Range =
+    Range::closed("export --rates", "1/s", 0.0, 1e8, "quasi-static to plate impact");
+
+/// A temperature an exported card is tabulated at (`export --temperatures`); it must also be
+/// below the material's melting temperature.
+pub const EXPORT_TEMPERATURE: Range = Range {
+    key: "export --temperatures",
+    unit: "K",
+    min: 0.0,
+    min_open: true,
+    max: 1e4,
+    max_open: false,
+    why: "above absolute zero, below the melting temperature of every metal",
+};
+
 /// The ranges of command-line options, in the order of docs/limits.md.
-pub const OPTION_RANGES: [Range; 1] = [FD_STEP];
+pub const OPTION_RANGES: [Range; 5] =
+    [FD_STEP, EXPORT_MAX_PLASTIC_STRAIN, EXPORT_STRAIN_RATE, EXPORT_TEMPERATURE, CURVE_STRAIN_RATE];
 
 /// The physical ranges of the case file, in the order of docs/limits.md.
 pub const CASE_RANGES: [Range; 30] = [
@@ -685,7 +731,7 @@ pub const SETUP_RANGES: [Range; 22] = [
 pub const FE_RANGES: [Range; 1] = [FE_GRADING];
 
 /// Every size and count limit, in the order of docs/limits.md.
-pub const COUNTS: [Count; 23] = [
+pub const COUNTS: [Count; 25] = [
     Count { source: "output.snapshots", max: MAX_SNAPSHOTS as u64, why: "one .vtu file each" },
     Count {
         source: "loading.end_time / output.history_interval (history rows)",
@@ -701,6 +747,11 @@ pub const COUNTS: [Count; 23] = [
         source: "time steps × material points",
         max: MAX_POINT_STEPS as u64,
         why: "about 16 h on 2 cores at 1.7 M point-steps/s; the paper's finest case takes 1e9",
+    },
+    Count {
+        source: "gauge record samples of a bar-loaded run (record span / gauges.sample_interval)",
+        max: MAX_RECORD_SAMPLES as u64,
+        why: "checked before the run: 3 columns of 8 bytes, 1.2 GB at the limit; studies/virtual-shpb.toml records 4 500",
     },
     Count {
         source: "grid nodes: specimen box (x and z doubled for barrelling) / grid.spacing",
@@ -726,6 +777,11 @@ pub const COUNTS: [Count; 23] = [
         source: "signal or curve CSV size, bytes",
         max: MAX_TABLE_FILE_BYTES,
         why: "1 GiB: tens of millions of samples",
+    },
+    Count {
+        source: "measured incident pulse (loading.incident_pulse) size, bytes",
+        max: MAX_PULSE_FILE_BYTES,
+        why: "64 MiB: about 2 M samples; 1 ms at 10 MHz is 10 000",
     },
     Count {
         source: "case, study, setup or material file size, bytes",
@@ -803,7 +859,7 @@ pub fn markdown_tables() -> String {
         ("Case file (`run`, `sweep`; the specimen range also holds for `mesh --diameter/--height`)", &CASE_RANGES[..]),
         ("Setup file (`analyze --setup`)", &SETUP_RANGES[..]),
         ("Finite-element referee (`fe-reference`)", &FE_RANGES[..]),
-        ("Options (`calibrate --model`)", &OPTION_RANGES[..]),
+        ("Options (`calibrate --model`, `export`, `curve`)", &OPTION_RANGES[..]),
     ] {
         text += &format!("#### {title}\n\n| key | unit | allowed range | why |\n| --- | --- | --- | --- |\n");
         for r in ranges {

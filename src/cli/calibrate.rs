@@ -13,6 +13,7 @@ use shpb_study::calibrate::{
     calibrate_observed, Bound, CalibrateError, Curve, CurveKind, FitOptions, FitResult, FitStart,
     Param, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
 };
+use shpb_study::export::FittedRange;
 use shpb_study::material::{MaterialParams, RateMeasure};
 use shpb_study::output::csv;
 use shpb_study::output::number::{readable, readable_pa};
@@ -33,7 +34,9 @@ use super::{bad, failed, read, CliResult};
 /// at the mean of its measured engineering strain rate `strain_rate_1_s` (1/s) over the fitted
 /// rows. The law is fitted
 /// through its homogeneous uniaxial driver, which assumes a homogeneous, frictionless,
-/// inertia-free specimen. Outputs: fit.toml ([material]), fit.csv, fit.png.
+/// inertia-free specimen. Outputs: fit.toml ([material], and the range it was fitted over
+/// in a comment line), fit.csv, fit.png, and the material cards fit.calculix.inp,
+/// fit.abaqus.inp and fit.k (SI; see `export`).
 ///
 /// Model fit (--model CASE.toml): one FILE, the TARGET, a CSV with
 ///   time_s                 sample times, s, strictly increasing (need not be uniform)
@@ -89,7 +92,8 @@ use super::{bad, failed, read, CliResult};
 /// (standard errors, at_bound, correlations and the pairs not separable, Gauss–Newton),
 /// iterations.csv (iteration, parameters, objective, gradient_norm, evaluations, runs, wall_s),
 /// fit.csv (time_s and per signal the target, the model at the start and at the fit), fit.png,
-/// report.html (parameters, residual against noise per record, figures).
+/// report.html (parameters, residual against noise per record, figures), and the material
+/// cards fit.calculix.inp, fit.abaqus.inp, fit.k (SI; see `export`).
 ///
 /// Examples:
 ///   shpb-study calibrate studies/experiment.csv
@@ -171,6 +175,7 @@ pub fn run(args: &Args) -> CliResult {
     }
     let (curves, options) = load(args)?;
     super::output_dir(&args.output)?;
+    let _lock = super::lock_dir(&args.output)?;
     let clock = Instant::now();
     let bar = indicatif::ProgressBar::new(options.starts as u64);
     if options.starts > 1 {
@@ -280,6 +285,7 @@ fn run_model(case: &Path, args: &Args) -> CliResult {
         output: &args.output,
         curve: CurveArgs { kind, from_strain: args.from_strain.unwrap_or(0.0) },
     };
+    let _lock = super::lock_dir(&args.output)?;
     super::calibrate_model::run(case, &common, &args.model)
 }
 
@@ -299,6 +305,7 @@ fn run_campaign(campaign: &Path, args: &Args) -> CliResult {
             campaign.display()
         )));
     }
+    let _lock = super::lock_dir(&args.output)?;
     super::calibrate_model::run_campaign(campaign, args.fit.as_deref(), &args.output, &args.model)
 }
 
@@ -368,6 +375,9 @@ fn load(args: &Args) -> CliResult<(Vec<Curve>, FitOptions)> {
     Ok((curves, FitOptions { fit, base, starts: args.starts, ..FitOptions::default() }))
 }
 
+/// Fewest points of one curve (its hardening start estimate fits a line through them).
+const MIN_CURVE_POINTS: usize = 2;
+
 /// The curves of one `FILE[@RATE[@T]]` argument. A rate (temperature) given after `@`
 /// applies to every row and excludes a `strain_rate_1_s` (`initial_temperature_K`) column,
 /// except the measured rate of an `analyze` time series, which it overrides.
@@ -389,8 +399,14 @@ fn read_curves(spec: &str, kind: CurveKind, start: FitStart) -> CliResult<Vec<Cu
             )));
         }
     }
-    let curves =
-        Curve::curves_from_table(&table, kind, start).map_err(|e| bad(format!("{name}: {e}")))?;
+    let curves = Curve::curves_from_table(&table, kind, start)
+        .map_err(|e| bad(format!("{name}: {e}")))?;
+    if let Some(c) = curves.iter().find(|c| c.len() < MIN_CURVE_POINTS) {
+        let (label, n) = (c.label(), c.len());
+        return Err(bad(format!(
+            "{spec}: {label} has {n} point(s) from --from-strain on; a curve needs at least {MIN_CURVE_POINTS}"
+        )));
+    }
     curves
         .into_iter()
         .map(|c| {
@@ -436,17 +452,20 @@ fn write(args: &Args, curves: &[Curve], fit: &FitResult, elastic: Option<&str>) 
     let toml = toml::to_string(&table).map_err(failed)?;
     let points: usize = curves.iter().map(Curve::len).sum();
     let kind = curves.first().map_or(CurveKind::True, |c| c.kind);
+    let range = FittedRange::of_curves(curves, &fit.material);
     let header = format!(
         "# Fitted by `shpb-study calibrate` to {} ({} curves, {points} points, {} curve); RMS error {:.4e} Pa.\n\
-         # Paste the [material] table into a case file.\n",
+         # Paste the [material] table into a case file; `shpb-study export` writes it as a finite-element card.\n{}",
         args.curves.join(", "),
         curves.len(),
         kind_name(kind),
-        fit.rms
+        fit.rms,
+        range.comment()
     );
     let notes = bound_notes(fit).into_iter().chain(elastic.map(str::to_string));
     let header = notes.fold(header, |h, note| h + "# " + &note + "\n");
     super::write(&dir.join("fit.toml"), (header + &toml).as_bytes())?;
+    super::export::cards_beside(dir, &fit.material, Some(&range))?;
     let strain_name = match kind {
         CurveKind::True => "strain_true",
         CurveKind::Engineering => "strain_eng",
@@ -574,5 +593,5 @@ fn report(fit: &FitResult, curves: usize, points: usize, seconds: f64, dir: &Pat
         "RMS error {:.4e} Pa, {} L-BFGS iterations, {:.3} s",
         fit.rms, fit.iterations, seconds
     );
-    println!("wrote {}/fit.toml, fit.csv, fit.png", dir.display());
+    println!("wrote {}/fit.toml, fit.csv, fit.png and the material cards", dir.display());
 }

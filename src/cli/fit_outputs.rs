@@ -28,8 +28,11 @@ pub enum Layout {
 }
 
 /// The files of the output folder itself (shots/ and curves/ aside).
-pub const OUTPUTS: [&str; 7] = [
+pub const OUTPUTS: [&str; 10] = [
     "fit.toml",
+    "fit.calculix.inp",
+    "fit.abaqus.inp",
+    "fit.k",
     "uncertainty.toml",
     "iterations.csv",
     "fit.csv",
@@ -62,6 +65,7 @@ struct UncertaintyTable {
 /// Write every output of `fit` into `dir`, described as coming from `source`.
 pub fn write_all(dir: &Path, fit: &ModelFit, source: &str, layout: Layout) -> CliResult {
     write_fit_toml(dir, fit, source)?;
+    super::export::cards_beside(dir, &fit.case().material, None)?;
     super::write(&dir.join("uncertainty.toml"), uncertainty_toml(fit)?.as_bytes())?;
     super::write(&dir.join("iterations.csv"), iterations_csv(fit).as_bytes())?;
     for shot in &fit.shots {

@@ -1,11 +1,12 @@
 //! Writers only: atomic file writes, CSV text, tables (CSV, Parquet), ParaView snapshots
-//! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG) and self-contained HTML pages;
-//! numbers as a person reads them ([`number`]).
+//! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG), self-contained HTML pages, the
+//! lock of a results folder, and numbers as a person reads them ([`number`]).
 //! Nothing here knows of cases or studies.
 
 pub mod csv;
 pub mod frame;
 pub mod html;
+pub mod lock;
 pub mod number;
 pub mod picture;
 pub mod plot;

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Either the keyword `"auto"` or an explicit value.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum AutoOr<T> {
     /// An explicit value.
@@ -29,6 +29,28 @@ pub enum AutoKeyword {
     /// `"auto"`.
     #[serde(rename = "auto")]
     Auto,
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for AutoOr<T> {
+    /// A value of `T`, or the string `"auto"`; anything else is named in the error.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw<T> {
+            Value(T),
+            Text(String),
+        }
+        match Raw::<T>::deserialize(d) {
+            Ok(Raw::Value(v)) => Ok(AutoOr::Value(v)),
+            Ok(Raw::Text(text)) if text == "auto" => Ok(AutoOr::Auto(AutoKeyword::Auto)),
+            Ok(Raw::Text(text)) => Err(D::Error::custom(format!(
+                "{:?} is neither a number nor \"auto\" (lower case)",
+                crate::limits::shorten(&text)
+            ))),
+            Err(_) => Err(D::Error::custom("must be a number or \"auto\"")),
+        }
+    }
 }
 
 impl<T: Copy> AutoOr<T> {
@@ -421,7 +443,8 @@ fn toml_message(e: &toml::de::Error, text: &str) -> String {
             let line_start = before.rfind('\n').map_or(0, |i| i + 1);
             let col = before.len() - line_start + 1;
             // Quote the offending line, so the message names the key even for a type error.
-            let source = text[line_start..].lines().next().unwrap_or("").trim();
+            let source =
+                crate::limits::shorten(text[line_start..].lines().next().unwrap_or("").trim());
             format!("line {line}, column {col}: {msg} (in `{source}`)")
         }
         None => msg,
@@ -752,7 +775,7 @@ pub fn check_folder_name(key: &str, name: &str) -> Result<(), CaseError> {
         && name != "."
         && name != ".."
         && !name.contains(['/', '\\'])
-        && !name.chars().any(char::is_control)
+        && !name.chars().any(|c| c.is_control() || is_invisible_format(c))
         && name.len() <= 255;
     if plain {
         return Ok(());
@@ -760,9 +783,15 @@ pub fn check_folder_name(key: &str, name: &str) -> Result<(), CaseError> {
     Err(CaseError::Invalid {
         key: key.into(),
         value: format!("{name:?}"),
-        allowed: "must be a plain, non-empty folder name (no '/', '\\', '..'; at most 255 bytes)"
+        allowed: "must be a plain, non-empty folder name (no '/', '\\', '..', control or direction-override characters; at most 255 bytes)"
             .into(),
     })
+}
+
+/// Bidirectional overrides, isolates and marks and zero-width characters: they make a name
+/// display as another.
+fn is_invisible_format(c: char) -> bool {
+    matches!(c, '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{061C}' | '\u{FEFF}')
 }
 
 /// True for the mesh preset names `B0`…`B6`.

@@ -55,6 +55,14 @@ mod calibrate_cli;
 mod calibrate_fit;
 mod calibrate_model;
 
+// Export: material cards of CalculiX, Abaqus and LS-DYNA, read back by CalculiX and an
+// independent keyword parser.
+mod export_cards;
+
+// Hostile runs: refused runs keep finished results, truncated gauge records, short curves, and
+// the replayed corpus of tests/hostile/.
+mod hostile_runs;
+
 // Output: VTU/PVD files and plots.
 mod output_plot;
 mod output_vtu;

@@ -428,6 +428,6 @@ mod tests {
         assert!(e.contains("friction") && e.contains("<= 2"), "{e}");
         let n = shared(&[ModelParam::Law(Param::PowerLawExponent)]);
         let e = Coordinates::new(&n, &[0.0], &[]).unwrap_err().to_string();
-        assert!(e.contains("> 0"), "{e}");
+        assert!(e.contains("n = 0") && e.contains(">= 0.01"), "{e}");
     }
 }
