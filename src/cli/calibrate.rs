@@ -399,8 +399,8 @@ fn read_curves(spec: &str, kind: CurveKind, start: FitStart) -> CliResult<Vec<Cu
             )));
         }
     }
-    let curves = Curve::curves_from_table(&table, kind, start)
-        .map_err(|e| bad(format!("{name}: {e}")))?;
+    let curves =
+        Curve::curves_from_table(&table, kind, start).map_err(|e| bad(format!("{name}: {e}")))?;
     if let Some(c) = curves.iter().find(|c| c.len() < MIN_CURVE_POINTS) {
         let (label, n) = (c.label(), c.len());
         return Err(bad(format!(
