@@ -35,7 +35,8 @@ use super::{bad, failed, read, CliResult};
 /// rows. The law is fitted
 /// through its homogeneous uniaxial driver, which assumes a homogeneous, frictionless,
 /// inertia-free specimen. Outputs: fit.toml ([material], and the range it was fitted over
-/// in a comment line), fit.csv, fit.png, and the material cards fit.calculix.inp,
+/// in a comment line), uncertainty.toml (standard errors, at_bound), fit.csv, fit.png, and the
+/// material cards fit.calculix.inp,
 /// fit.abaqus.inp and fit.k (SI; see `export`).
 ///
 /// Model fit (--model CASE.toml): one FILE, the TARGET, a CSV with
@@ -148,7 +149,8 @@ pub struct Args {
     /// Number of starts: the data estimate plus deterministic perturbations; the best is kept.
     #[arg(long, default_value_t = 1, conflicts_with = "model")]
     starts: usize,
-    /// Output directory for fit.toml, fit.csv and fit.png (and the model fit's other files).
+    /// Output directory for fit.toml, uncertainty.toml, fit.csv and fit.png (and the model fit's
+    /// other files).
     #[arg(short, long, default_value = "results/calibration")]
     output: PathBuf,
     /// The model fit's options.
@@ -285,7 +287,6 @@ fn run_model(case: &Path, args: &Args) -> CliResult {
         output: &args.output,
         curve: CurveArgs { kind, from_strain: args.from_strain.unwrap_or(0.0) },
     };
-    let _lock = super::lock_dir(&args.output)?;
     super::calibrate_model::run(case, &common, &args.model)
 }
 
@@ -305,7 +306,6 @@ fn run_campaign(campaign: &Path, args: &Args) -> CliResult {
             campaign.display()
         )));
     }
-    let _lock = super::lock_dir(&args.output)?;
     super::calibrate_model::run_campaign(campaign, args.fit.as_deref(), &args.output, &args.model)
 }
 
@@ -444,7 +444,7 @@ fn parse_spec(spec: &str) -> CliResult<(PathBuf, Option<f64>, Option<f64>)> {
     Ok((path, rate, temperature))
 }
 
-/// Write fit.toml, fit.csv and fit.png; fit.toml's comment names the parameters on a bound
+/// Write fit.toml, uncertainty.toml, fit.csv and fit.png; fit.toml's comment names the parameters on a bound
 /// and, without --material, the elastic constants' source (`elastic`).
 fn write(args: &Args, curves: &[Curve], fit: &FitResult, elastic: Option<&str>) -> CliResult {
     let dir = &args.output;
@@ -465,6 +465,7 @@ fn write(args: &Args, curves: &[Curve], fit: &FitResult, elastic: Option<&str>) 
     let notes = bound_notes(fit).into_iter().chain(elastic.map(str::to_string));
     let header = notes.fold(header, |h, note| h + "# " + &note + "\n");
     super::write(&dir.join("fit.toml"), (header + &toml).as_bytes())?;
+    super::write(&dir.join("uncertainty.toml"), uncertainty_toml(fit)?.as_bytes())?;
     super::export::cards_beside(dir, &fit.material, Some(&range))?;
     let strain_name = match kind {
         CurveKind::True => "strain_true",
@@ -564,6 +565,41 @@ fn bound_notes(fit: &FitResult) -> Vec<String> {
             ))
         })
         .collect()
+}
+
+/// uncertainty.toml of a curve fit.
+#[derive(serde::Serialize)]
+struct CurveUncertainty {
+    parameters: Vec<String>,
+    names: Vec<String>,
+    units: Vec<String>,
+    value: Vec<f64>,
+    std_error: Vec<f64>,
+    at_bound: Vec<String>,
+}
+
+/// uncertainty.toml: per parameter its key, unit, value, standard error (NaN on a bound or
+/// where JᵀJ is singular) and the bound it sits on ("" if none).
+fn uncertainty_toml(fit: &FitResult) -> CliResult<String> {
+    let on_bound = |k: usize| fit.bounds.get(k).copied().flatten();
+    let table = CurveUncertainty {
+        parameters: fit.fit.iter().map(|p| format!("material.{}", p.case_name())).collect(),
+        names: fit.fit.iter().map(|p| p.symbol().to_string()).collect(),
+        units: fit.fit.iter().map(|p| p.unit().to_string()).collect(),
+        value: fit.values.clone(),
+        std_error: (0..fit.fit.len())
+            .map(|k| match on_bound(k) {
+                Some(_) => f64::NAN,
+                None => fit.std_errors[k].unwrap_or(f64::NAN),
+            })
+            .collect(),
+        at_bound: (0..fit.fit.len())
+            .map(|k| on_bound(k).map_or("", Bound::name).to_string())
+            .collect(),
+    };
+    let header = "# Standard errors sqrt(diag(s² (JᵀJ)⁻¹)), s² = Σr²/(N − n), of the curve fit; a \
+                  parameter on a bound (at_bound) is not an estimate and has none.\n";
+    Ok(header.to_string() + &toml::to_string(&table).map_err(failed)?)
 }
 
 /// Print the parameters with standard errors (or their bound), the RMS error, iterations and

@@ -116,6 +116,7 @@ fn execute(
     fit: impl FnOnce(&Path, &(dyn Fn(FitProgress) + Sync)) -> Result<ModelFit, ModelFitError>,
 ) -> CliResult {
     super::output_dir(output)?;
+    let _lock = super::lock_dir(output)?;
     remove_outputs(output)?;
     let bar = evaluation_bar();
     let observe = |p: FitProgress| {

@@ -4,11 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-use shpb_study::calibrate::model_fit::one_wave::one_wave;
+use shpb_study::calibrate::model_fit::one_wave::{covered_curves, one_wave};
 use shpb_study::calibrate::model_fit::params::Bound;
 use shpb_study::calibrate::model_fit::target::Signal;
 use shpb_study::calibrate::model_fit::verdict::{RecordCheck, EXPLAINED_RATIO};
 use shpb_study::calibrate::model_fit::{ModelFit, ShotFit};
+use shpb_study::export::FittedRange;
 use shpb_study::material::MaterialParams;
 use shpb_study::output::csv;
 use shpb_study::output::html::{Block, Page};
@@ -64,8 +65,10 @@ struct UncertaintyTable {
 
 /// Write every output of `fit` into `dir`, described as coming from `source`.
 pub fn write_all(dir: &Path, fit: &ModelFit, source: &str, layout: Layout) -> CliResult {
-    write_fit_toml(dir, fit, source)?;
-    super::export::cards_beside(dir, &fit.case().material, None)?;
+    let material = &fit.case().material;
+    let range = FittedRange::of_curves(&covered_curves(fit), material);
+    write_fit_toml(dir, fit, source, &range)?;
+    super::export::cards_beside(dir, material, Some(&range))?;
     super::write(&dir.join("uncertainty.toml"), uncertainty_toml(fit)?.as_bytes())?;
     super::write(&dir.join("iterations.csv"), iterations_csv(fit).as_bytes())?;
     for shot in &fit.shots {
@@ -105,7 +108,7 @@ fn plot(path: &Path, panels: &[Panel]) -> CliResult {
 
 /// fit.toml, with a header that says where it came from, which parameters sit on a bound, the
 /// per-shot values and the verdict.
-fn write_fit_toml(dir: &Path, fit: &ModelFit, source: &str) -> CliResult {
+fn write_fit_toml(dir: &Path, fit: &ModelFit, source: &str, range: &FittedRange) -> CliResult {
     let case = fit.case();
     let tables = FitTables { material: &case.material, contact: &case.contact };
     let body = toml::to_string(&tables).map_err(failed)?;
@@ -133,6 +136,10 @@ fn write_fit_toml(dir: &Path, fit: &ModelFit, source: &str) -> CliResult {
         if c.path(k).starts_with("shot.") {
             header.push_str(&format!("# {} = {:e} {}\n", c.path(k), fit.values[k], c.unit(k)));
         }
+    }
+    let recorded = range.plastic_strain.is_some() || !range.strain_rates.is_empty();
+    if recorded {
+        header.push_str(&range.comment());
     }
     if !fit.verdict.explains() {
         header.push_str(

@@ -470,4 +470,9 @@ fn a_parameter_on_its_bound_is_named_and_not_quoted_with_an_error() {
     assert!(toml.contains("# h (linear_hardening) is at its lower bound (0 Pa)"), "{toml}");
     let fit: FitToml = toml::from_str(&toml).unwrap();
     assert!((fit.material.yield_stress / 6e8 - 1.0).abs() < 1e-3, "{}", fit.material.yield_stress);
+    let u = std::fs::read_to_string(out.join("uncertainty.toml")).unwrap();
+    let u: toml::Table = toml::from_str(&u).unwrap();
+    assert_eq!(u["at_bound"].as_array().unwrap()[1].as_str(), Some("lower"), "{u}");
+    assert_eq!(u["at_bound"].as_array().unwrap()[0].as_str(), Some(""), "{u}");
+    assert!(u["std_error"].as_array().unwrap()[1].as_float().unwrap().is_nan(), "{u}");
 }

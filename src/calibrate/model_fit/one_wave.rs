@@ -60,3 +60,19 @@ pub fn one_wave(shot: &ShotFit) -> Result<OneWave, String> {
     let law = curve_stress(&shot.case.material, &curve).map_err(|e| e.to_string())?;
     Ok(OneWave { strain_true, stress_true, law, strain_rate, temperature })
 }
+
+/// The curves a fit covered, for the range its material cards state: the campaign's
+/// homogeneous tests and, per shot with gauge records, its 1-wave curve at the shot's plateau
+/// strain rate and temperature (a shot without gauges covers no curve here).
+pub fn covered_curves(fit: &super::ModelFit) -> Vec<Curve> {
+    let mut curves: Vec<Curve> = fit.curves.iter().map(|(test, _, _)| test.curve.clone()).collect();
+    for shot in &fit.shots {
+        let Ok(w) = one_wave(shot) else { continue };
+        let curve = Curve::new(CurveKind::True, w.strain_true, w.stress_true).and_then(|c| {
+            Curve { rate_measure: RateMeasure::Engineering, ..c }
+                .at(Some(w.strain_rate), Some(w.temperature))
+        });
+        curves.extend(curve.ok());
+    }
+    curves
+}

@@ -15,6 +15,7 @@ use crate::limits::{self, Range};
 use crate::shpb::Case;
 
 use super::super::objective::Param;
+pub use super::super::stats::Bound;
 use super::ModelFitError;
 
 /// Change of μ per unit of its coordinate.
@@ -143,25 +144,6 @@ pub enum Unknown {
     ShotFriction(usize),
     /// The trigger delay of one shot (by index), s: the model is compared `delay` later.
     TimeOffset(usize),
-}
-
-/// Which end of its range a parameter sits on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Bound {
-    /// The lower end.
-    Lower,
-    /// The upper end.
-    Upper,
-}
-
-impl Bound {
-    /// `lower` or `upper`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Lower => "lower",
-            Self::Upper => "upper",
-        }
-    }
 }
 
 /// One coordinate: `value = start + scale · u`, `u` in `[lower, upper]`.
