@@ -13,8 +13,8 @@
 //! run as a bar-loaded case; its gauge record (signals.csv) is written as shot-*.csv with
 //! Gaussian noise of 2e-6 strain and a trigger delay (the record is late by 1.5, −2.0 and
 //! 2.5 µs). quasi-static.csv is the law's uniaxial true curve at 1e-3 1/s with 5 MPa noise.
-//! `--benchmark` writes the start cases on B5/G4 (`specimen.symmetry = "quarter"`, 100 µs),
-//! their records and campaign.toml into results/campaign-benchmark/.
+//! `--benchmark` writes the start cases on B5/G4 (`specimen.symmetry = "quarter"`, 100 µs, the
+//! rig's 0.33 m striker), their records and campaign.toml into results/campaign-benchmark/.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -93,6 +93,7 @@ fn write_benchmark_cases(study: &Path, dir: &Path) -> Result<(), Box<dyn std::er
         case.grid.preset = "G4".into();
         case.specimen.symmetry = Symmetry::Quarter;
         case.loading.end_time = end_time;
+        case.striker.length = 0.33; // the rig's default striker: a 128 µs pulse
         std::fs::write(dir.join(format!("{stem}.toml")), toml::to_string(&case)?)?;
     }
     let campaign = std::fs::read_to_string(study.join("campaign.toml"))?;

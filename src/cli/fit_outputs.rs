@@ -13,6 +13,7 @@ use shpb_study::export::FittedRange;
 use shpb_study::material::MaterialParams;
 use shpb_study::output::csv;
 use shpb_study::output::html::{Block, Page};
+use shpb_study::output::number::readable;
 use shpb_study::output::plot::{plot_panels, Panel, Series};
 use shpb_study::shpb::case::ContactSpec;
 
@@ -385,8 +386,9 @@ fn law_panels(fit: &ModelFit) -> (Vec<Panel>, Vec<String>) {
                         ),
                         Series::new(
                             format!(
-                                "fitted law at {:.0} 1/s, {:.1} K",
-                                w.strain_rate, w.temperature
+                                "fitted law at {}, {}",
+                                readable(w.strain_rate, "1/s"),
+                                readable(w.temperature, "K")
                             ),
                             w.strain_true.clone(),
                             mpa(&w.law),
