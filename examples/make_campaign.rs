@@ -100,7 +100,7 @@ fn write_benchmark_cases(study: &Path, dir: &Path) -> Result<(), Box<dyn std::er
     let window = format!("window = [3.05e-4, {:.3e}]", 10e-6 + 290e-6 + end_time - 3e-6);
     std::fs::write(
         dir.join("campaign.toml"),
-        campaign.replace("window = [3.05e-4, 3.75e-4]", &window),
+        campaign.replace("window = [3.05e-4, 3.55e-4]", &window),
     )?;
     Ok(())
 }
