@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use shpb_study::calibrate::model_fit::noise::NOISE_FLOOR;
 use shpb_study::calibrate::model_fit::one_wave::{covered_curves, one_wave};
 use shpb_study::calibrate::model_fit::params::Bound;
 use shpb_study::calibrate::model_fit::target::Signal;
@@ -442,10 +443,11 @@ pub fn verdict_text(fit: &ModelFit) -> String {
         worst.worst.1
     );
     if fit.verdict.any_floor() {
-        text.push_str(
-            " Some records looked noise-free (noise from the floor, 1e-4 of the peak, a 14-bit \
-             digitiser's resolution): give their `noise` to judge against the measurement's.",
-        );
+        text.push_str(&format!(
+            " Some records looked noise-free (noise from the floor, {NOISE_FLOOR:e} of the \
+                 peak, a 14-bit digitiser's resolution): give their `noise` to judge against \
+                 the measurement's."
+        ));
     }
     text
 }

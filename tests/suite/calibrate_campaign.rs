@@ -14,7 +14,7 @@ use shpb_study::output::csv;
 use shpb_study::shpb::{run_case, Case};
 use shpb_study::signal::Table;
 
-use crate::common::{lcg, shpb_study};
+use crate::common::{fake_run, lcg, shpb_study};
 
 /// The truth's law and friction, and the rig's shot of striker `velocity` (m/s).
 fn shot_case(velocity: f64, friction: f64, contact_points: &str) -> String {
@@ -303,21 +303,9 @@ impl shpb_study::study::CaseRunner for LinearInFriction {
         dir: &Path,
         _: &(dyn Fn(shpb_study::shpb::Progress) + Sync),
     ) -> shpb_study::shpb::RunSummary {
-        use shpb_study::shpb::{RunStatus, RunSummary, HISTORY_COLUMNS};
         self.calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-        let end = case.loading.end_time;
         let force = 1e3 * case.loading.velocity * (1.0 + case.contact.friction);
-        let rows = (0..=20).map(|k| {
-            let mut row = [0.0; HISTORY_COLUMNS.len()];
-            row[..2].copy_from_slice(&[end * k as f64 / 20.0, force * k as f64 / 20.0]);
-            row
-        });
-        std::fs::write(dir.join("history.csv"), csv::rows_text(&HISTORY_COLUMNS, rows)).unwrap();
-        let mut summary = RunSummary::failed(case, "", 0.0);
-        (summary.status, summary.error) = (RunStatus::Ok, None);
-        (summary.history_rows, summary.time_reached_s) = (21, end);
-        summary.write(dir).unwrap();
-        summary
+        fake_run(case, dir, force, None)
     }
 }
 

@@ -17,11 +17,11 @@ use shpb_study::material::MaterialParams;
 use shpb_study::output::csv;
 use shpb_study::shpb::analysis::initial_section;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr, LoadingKind};
-use shpb_study::shpb::{run_case, Case, Progress, RunStatus, RunSummary, HISTORY_COLUMNS};
+use shpb_study::shpb::{run_case, Case, Progress, RunSummary};
 use shpb_study::signal::Table;
 use shpb_study::study::{CaseRunner, SolverRunner};
 
-use crate::common::{lcg, shpb_study};
+use crate::common::{fake_run, lcg, shpb_study};
 
 /// The fast case: B0 on G1, 20 µs at 40 m/s (20 % compression), dt auto, no snapshots.
 fn fast_case(friction: f64) -> Case {
@@ -273,22 +273,7 @@ impl CaseRunner for Quadratic {
     fn run(&self, case: &Case, dir: &Path, _: &(dyn Fn(Progress) + Sync)) -> RunSummary {
         self.calls.fetch_add(1, Ordering::SeqCst);
         let y = case.material.saturation_stress / 1e9;
-        let end = case.loading.end_time;
-        let rows = (0..=20).map(|k| {
-            let t = end * k as f64 / 20.0;
-            let f = 1e4 * y * y * k as f64 / 20.0;
-            let mut row = [0.0; HISTORY_COLUMNS.len()];
-            row[..4].copy_from_slice(&[t, f, f, f]);
-            row
-        });
-        std::fs::write(dir.join("history.csv"), csv::rows_text(&HISTORY_COLUMNS, rows)).unwrap();
-        let mut summary = RunSummary::failed(case, "unstable: the fake blew up", 0.0);
-        if y <= 1.2 {
-            (summary.status, summary.error) = (RunStatus::Ok, None);
-        }
-        (summary.history_rows, summary.time_reached_s) = (21, end);
-        summary.write(dir).unwrap();
-        summary
+        fake_run(case, dir, 1e4 * y * y, (y > 1.2).then_some("unstable: the fake blew up"))
     }
 }
 

@@ -80,3 +80,31 @@ fn slurm_unreachable() -> Option<String> {
         Ok(_) => None,
     }
 }
+
+/// What a fake simulation writes into `dir` for `case`: a history of 21 rows up to the case's
+/// end time with f_i = f_t = f_a = `force` · t / T, and a summary, ok unless `error` says why it
+/// failed (as an unstable MPM run reports).
+pub fn fake_run(
+    case: &shpb_study::shpb::Case,
+    dir: &std::path::Path,
+    force: f64,
+    error: Option<&str>,
+) -> shpb_study::shpb::RunSummary {
+    use shpb_study::output::csv;
+    use shpb_study::shpb::{RunStatus, RunSummary, HISTORY_COLUMNS};
+    let end = case.loading.end_time;
+    let rows = (0..=20).map(|k| {
+        let f = force * k as f64 / 20.0;
+        let mut row = [0.0; HISTORY_COLUMNS.len()];
+        row[..4].copy_from_slice(&[end * k as f64 / 20.0, f, f, f]);
+        row
+    });
+    std::fs::write(dir.join("history.csv"), csv::rows_text(&HISTORY_COLUMNS, rows)).unwrap();
+    let mut summary = RunSummary::failed(case, error.unwrap_or(""), 0.0);
+    if error.is_none() {
+        (summary.status, summary.error) = (RunStatus::Ok, None);
+    }
+    (summary.history_rows, summary.time_reached_s) = (21, end);
+    summary.write(dir).unwrap();
+    summary
+}
