@@ -4,6 +4,7 @@
 //! ```text
 //! cargo run --release --example make_campaign
 //! cargo run --release --example make_campaign -- --benchmark
+//! cargo run --release --example make_campaign -- --whole-pulse
 //! /usr/bin/time shpb-study calibrate --campaign results/campaign-benchmark/campaign.toml -j 2 \
 //!     -o results/campaign-benchmark/fit
 //! ```
@@ -14,7 +15,9 @@
 //! Gaussian noise of 2e-6 strain and a trigger delay (the record is late by 1.5, −2.0 and
 //! 2.5 µs). quasi-static.csv is the law's uniaxial true curve at 1e-3 1/s with 5 MPa noise.
 //! `--benchmark` writes the start cases on B5/G4 (`specimen.symmetry = "quarter"`, 100 µs, the
-//! rig's 0.33 m striker), their records and campaign.toml into results/campaign-benchmark/.
+//! rig's 0.33 m striker), their records and campaign.toml into results/campaign-benchmark/;
+//! `--whole-pulse` the study with a 0.15 m striker and 80 µs records into
+//! results/campaign-whole-pulse/.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -36,11 +39,15 @@ const CURVE_NOISE_PA: f64 = 5e6;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let study = root.join("studies/campaign");
-    let benchmark = std::env::args().any(|a| a == "--benchmark");
-    let dir = if benchmark { root.join("results/campaign-benchmark") } else { study.clone() };
+    let variant =
+        VARIANTS.iter().find(|v| std::env::args().any(|a| a.strip_prefix("--") == Some(v.name)));
+    let dir = match variant {
+        Some(v) => root.join(format!("results/campaign-{}", v.name)),
+        None => study.clone(),
+    };
     std::fs::create_dir_all(&dir)?;
-    if benchmark {
-        write_benchmark_cases(&study, &dir)?;
+    if let Some(v) = variant {
+        write_variant(&study, &dir, v)?;
     }
     let mut rng = Gaussian::new(SEED);
     let mut truth_material = None;
@@ -83,21 +90,56 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The benchmark's start cases (the study's on B5/G4, quarter model, 100 µs) and its
-/// campaign.toml (the study's, with the windows ending 3 µs before the records do).
-fn write_benchmark_cases(study: &Path, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let end_time = 100e-6;
+/// A variant of the study written into results/: its start cases and campaign.toml.
+struct Variant {
+    /// Flag and folder under results/.
+    name: &'static str,
+    /// Mesh and grid presets, or the study's.
+    mesh: Option<(&'static str, &'static str)>,
+    /// Record length, s.
+    end_time: f64,
+    /// Striker length, m.
+    striker: f64,
+    /// End of every shot's window, s.
+    window_end: f64,
+}
+
+/// `--benchmark`: the study's shots on B5/G4, quarter model, 100 µs, the rig's 0.33 m striker
+/// (a 128 µs pulse), the windows ending 3 µs before the records do. `--whole-pulse`: the study
+/// with a 0.15 m striker (a 58 µs pulse) and 80 µs records, which hold the whole pulse; from the
+/// study's start its first Gauss–Newton start ends on μ's bound (docs/calibration.md).
+const VARIANTS: [Variant; 2] = [
+    Variant {
+        name: "benchmark",
+        mesh: Some(("B5", "G4")),
+        end_time: 100e-6,
+        striker: 0.33,
+        window_end: 3.97e-4,
+    },
+    Variant {
+        name: "whole-pulse",
+        mesh: None,
+        end_time: 80e-6,
+        striker: 0.15,
+        window_end: 3.75e-4,
+    },
+];
+
+/// The variant's start cases and campaign.toml in `dir`.
+fn write_variant(study: &Path, dir: &Path, v: &Variant) -> Result<(), Box<dyn std::error::Error>> {
     for (stem, _) in SHOTS {
         let mut case = Case::from_path(&study.join(format!("{stem}.toml")))?;
-        case.specimen.mesh = "B5".into();
-        case.grid.preset = "G4".into();
-        case.specimen.symmetry = Symmetry::Quarter;
-        case.loading.end_time = end_time;
-        case.striker.length = 0.33; // the rig's default striker: a 128 µs pulse
+        if let Some((mesh, grid)) = v.mesh {
+            case.specimen.mesh = mesh.into();
+            case.grid.preset = grid.into();
+            case.specimen.symmetry = Symmetry::Quarter;
+        }
+        case.loading.end_time = v.end_time;
+        case.striker.length = v.striker;
         std::fs::write(dir.join(format!("{stem}.toml")), toml::to_string(&case)?)?;
     }
     let campaign = std::fs::read_to_string(study.join("campaign.toml"))?;
-    let window = format!("window = [3.05e-4, {:.3e}]", 10e-6 + 290e-6 + end_time - 3e-6);
+    let window = format!("window = [3.05e-4, {:.3e}]", v.window_end);
     std::fs::write(
         dir.join("campaign.toml"),
         campaign.replace("window = [3.05e-4, 3.55e-4]", &window),

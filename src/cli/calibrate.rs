@@ -83,10 +83,12 @@ use super::{bad, failed, read, CliResult};
 ///                noise (Pa) [default: estimated]
 /// The shots must agree on [material] (but initial_temperature) and [contact]. Outputs as for
 /// --model, with per shot shots/<name>/fit.csv and fit.png and per curve curves/<name>/.
-/// Minimisation (--method): Gauss–Newton steps of the current Jacobian (default), or argmin's
-/// L-BFGS preconditioned by the Gauss–Newton Hessian at the start; both with argmin's
-/// backtracking Armijo line search. A run that goes unstable is reported with its parameters
-/// and makes the line search halve its step. Finite-difference step: --fd-step, or from the
+/// Minimisation (--method): Gauss–Newton steps of the current Jacobian in a trust region
+/// (default; a fit that ends with a parameter on a bound it did not start on starts again with
+/// that parameter held at its start, then released, and keeps the lower end), or argmin's
+/// L-BFGS preconditioned by the Gauss–Newton Hessian at the start with argmin's backtracking
+/// Armijo line search. A run that goes unstable is reported with its parameters and cuts the
+/// step. The verdict also compares χ² with what the records' noise makes. Finite-difference step: --fd-step, or from the
 /// run's noise level ε (the start run repeated with another thread count, in
 /// DIR/evals/noise/), 2√ε forward, ε^(1/3) central, at least 1e-6.
 /// Outputs in DIR: fit.toml ([material] and [contact] for a case file), uncertainty.toml

@@ -148,6 +148,9 @@ fn write_fit_toml(dir: &Path, fit: &ModelFit, source: &str, range: &FittedRange)
             "# VERDICT: the model does not explain every record (uncertainty.toml, report.html).\n",
         );
     }
+    if !fit.verdict.chi_square.consistent() {
+        header.push_str(&format!("# CAUTION: {}\n", fit.verdict.chi_square.sentence()));
+    }
     super::write(&dir.join("fit.toml"), (header + &body).as_bytes())
 }
 
@@ -424,7 +427,8 @@ pub fn verdict_text(fit: &ModelFit) -> String {
     if failures.is_empty() {
         return format!(
             "The model explains every record: each RMS residual is within {EXPLAINED_RATIO} × \
-             the record's noise."
+             the record's noise. {}",
+            fit.verdict.chi_square.sentence()
         );
     }
     let worst = failures[0];

@@ -9,7 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use shpb_study::calibrate::model_fit::params::{ModelParam, Unknown};
+use shpb_study::calibrate::model_fit::gauss_newton::FIRST_RADIUS;
+use shpb_study::calibrate::model_fit::params::{Bound, ModelParam, Unknown};
 use shpb_study::calibrate::model_fit::target::{Signal, Target};
 use shpb_study::calibrate::{calibrate, fit_model, Curve, CurveKind, FitOptions};
 use shpb_study::calibrate::{ModelFit, ModelFitOptions, Param};
@@ -264,7 +265,7 @@ fn cli_fits_gauge_records_shifted_in_time_with_align_onset_noise_free() {
 }
 
 /// A fake simulation: f_i = f_t = f_a = 1e4 N · (y_inf / 1e9 Pa)² · t / T, 21 rows; a run with
-/// y_inf above 1.2e9 Pa fails ("unstable"), like an MPM run that blows up.
+/// y_inf between 0.62e9 and 0.68e9 Pa fails ("unstable"), like an MPM run that blows up.
 struct Quadratic {
     calls: AtomicUsize,
 }
@@ -273,12 +274,13 @@ impl CaseRunner for Quadratic {
     fn run(&self, case: &Case, dir: &Path, _: &(dyn Fn(Progress) + Sync)) -> RunSummary {
         self.calls.fetch_add(1, Ordering::SeqCst);
         let y = case.material.saturation_stress / 1e9;
-        fake_run(case, dir, 1e4 * y * y, (y > 1.2).then_some("unstable: the fake blew up"))
+        let unstable = (0.62..0.68).contains(&y);
+        fake_run(case, dir, 1e4 * y * y, unstable.then_some("unstable: the fake blew up"))
     }
 }
 
 #[test]
-fn a_failed_run_halves_the_line_search_step_is_reported_and_a_repeated_fit_runs_nothing() {
+fn a_failed_run_shrinks_the_trust_region_is_reported_and_a_repeated_fit_runs_nothing() {
     let dir = fresh_dir("fake");
     let mut case = fast_case(0.1);
     case.material.saturation_stress = 0.5e9;
@@ -293,14 +295,18 @@ fn a_failed_run_halves_the_line_search_step_is_reported_and_a_repeated_fit_runs_
     let evals = dir.join("evals");
     let first = fit_model(&case, target.clone(), &options, &evals, &runner, &|_| {}).unwrap();
     // In u = y_inf / 0.5e9 − 1 the residual is ((1 + u)²/4 − 1)·t/T: the Gauss–Newton step
-    // from 0 is 0.75 / 0.5 = 1.5, to y_inf = 1.25e9 (fails); half of it, 0.75, is accepted.
-    // (The forward difference with its step h = 1e-6 (a noise-free runner) errs by about h.)
+    // from 0 is 1.5, cut to the first trust region FIRST_RADIUS = 0.3 (y_inf = 0.65e9, which
+    // fails), then to a quarter of it, 0.075 (y_inf = 0.5375e9), which is accepted; the cuts
+    // are exact, whatever the finite-difference Jacobian's error.
+    assert_eq!(FIRST_RADIUS, 0.3);
     assert_eq!(first.failed.len(), 1, "{:?}", first.failed);
-    assert!(rel(first.failed[0].values[0], 1.25e9) < 1e-5);
+    assert!(rel(first.failed[0].values[0], 0.65e9) < 1e-12);
     assert!(first.failed[0].reason.contains("the fake blew up"));
-    assert!(rel(first.iterations[1].values[0], 0.875e9) < 1e-5);
+    assert!(rel(first.iterations[1].values[0], 0.5375e9) < 1e-12);
     assert_eq!(first.fd.1, 1e-6);
-    assert!(rel(first.values[0], 1e9) < 1e-8, "{}", first.values[0]);
+    // The fit stops when a step would lower χ² by less than 0.01: against the noise floor
+    // (1e-4 of the peak) that is about 1e-5 of y_inf; it lands 2.2e-7 from y_inf = 1e9.
+    assert!(rel(first.values[0], 1e9) < 2e-6, "{}", first.values[0]);
     let calls = runner.calls.load(Ordering::SeqCst);
     assert_eq!(first.work.runs, calls);
     assert!(first.iterations.len() >= 3 && first.stop.contains("converged"), "{}", first.stop);
@@ -462,4 +468,36 @@ fn bad_model_fit_input_exits_2_and_says_why_before_anything_runs() {
         assert!(text.contains(expected), "{args:?}: expected `{expected}` in: {text}");
         assert!(!out.join("evals").exists(), "{args:?} ran something");
     }
+}
+
+/// A fake simulation whose force is 1e4 N · (1 + 10 (μ − 0.12)(μ + 0.05)) · t / T: its misfit
+/// against μ = 0.12 has a second minimum on the bound μ = 0 behind a ridge at μ = 0.035.
+struct Ridge;
+
+impl CaseRunner for Ridge {
+    fn run(&self, case: &Case, dir: &Path, _: &(dyn Fn(Progress) + Sync)) -> RunSummary {
+        let mu = case.contact.friction;
+        fake_run(case, dir, 1e4 * (1.0 + 10.0 * (mu - 0.12) * (mu + 0.05)), None)
+    }
+}
+
+#[test]
+fn a_fit_that_ends_on_a_bound_it_did_not_start_on_starts_again_and_says_so() {
+    let dir = fresh_dir("ridge");
+    let case = fast_case(0.03);
+    let time: Vec<f64> = (0..=20).map(|k| 20e-6 * k as f64 / 20.0).collect();
+    let force: Vec<f64> = (0..=20).map(|k| 1e4 * k as f64 / 20.0).collect();
+    let target = Target { time, signals: vec![(Signal::IncidentForce, force)] };
+    let options = ModelFitOptions { fit: vec![ModelParam::Friction], ..Default::default() };
+    let fit = fit_model(&case, target, &options, &dir.join("evals"), &Ridge, &|_| {}).unwrap();
+    // From μ = 0.03 (left of the ridge) the Gauss–Newton step −r/r' = −0.72 is cut to the box:
+    // μ = 0 exactly, where the gradient pushes against the bound. The second start holds μ at
+    // 0.03, has nothing else to fit, releases it and takes the same path: the same end, from
+    // finished runs.
+    assert_eq!(fit.iterations[1].values[0], 0.0);
+    assert_eq!((fit.values[0], fit.at_bound[0]), (0.0, Some(Bound::Lower)));
+    assert!(fit.stop.contains("friction ended on a bound it did not start on"), "{}", fit.stop);
+    assert!(fit.stop.contains("second start held it at its start"), "{}", fit.stop);
+    assert!(fit.iterations.len() >= 4, "{:?}", fit.iterations);
+    assert!(!fit.verdict.chi_square.consistent(), "{:?}", fit.verdict.chi_square);
 }

@@ -12,7 +12,7 @@ use crate::calibrate::Curve;
 use crate::material::MaterialParams;
 use crate::shpb::Case;
 
-use super::noise::{estimate, NoiseSource};
+use super::noise::{estimate, Noise, NoiseSource};
 use super::target::{Align, Comparison, ModelCurves, Signal, Target, Window};
 use super::ModelFitError;
 
@@ -58,15 +58,6 @@ pub struct Campaign {
     pub shots: Vec<Shot>,
     /// The homogeneous tests.
     pub curves: Vec<CurveTest>,
-}
-
-/// A record's noise level, in its unit, and where it came from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Noise {
-    /// Standard deviation, in the record's unit.
-    pub sigma: f64,
-    /// Where it came from.
-    pub source: NoiseSource,
 }
 
 /// A shot prepared for residuals.
@@ -164,11 +155,8 @@ pub fn curve_models(
 /// The noise of one record: given, or estimated.
 fn noise_of(values: &[f64], given: Option<f64>) -> Noise {
     match given {
-        Some(sigma) => Noise { sigma, source: NoiseSource::Given },
-        None => {
-            let (sigma, source) = estimate(values);
-            Noise { sigma, source }
-        }
+        Some(sigma) => Noise { sigma, source: NoiseSource::Given, samples: 0 },
+        None => estimate(values),
     }
 }
 

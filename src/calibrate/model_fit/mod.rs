@@ -20,6 +20,7 @@ pub mod campaign;
 pub mod evaluate;
 pub mod executor;
 pub mod fd;
+pub mod gauss_newton;
 pub mod noise;
 pub mod one_wave;
 pub mod params;
@@ -517,7 +518,7 @@ pub fn fit_campaign_on(
         uncertainty,
         shots,
         curves,
-        verdict: Verdict::new(eval.campaign(), eval.prepared(), &at_fit),
+        verdict: Verdict::new(eval.campaign(), eval.prepared(), &at_fit, eval.coordinates().len()),
         objective: (objective_start, solution.cost),
         points: eval.prepared().len(eval.campaign()),
         iterations: solution.iterations,

@@ -22,6 +22,36 @@ pub const MIN_BASELINE_SAMPLES: usize = 16;
 /// record resolves less, and a record made by a model is judged at that resolution too.
 pub const NOISE_FLOOR: f64 = 1e-4;
 
+/// Relative standard error of an estimate from `m` samples, times `√m`: measured by simulation
+/// (4 000 records of white Gaussian noise each at 100, 400 and 1 600 samples: 1.39–1.41), between
+/// a MAD's 1.17 for independent samples and the 1.63 the second differences' correlation
+/// (−2/3 at lag 1, 1/6 at lag 2) would give if it carried over to their absolute values whole.
+pub const ESTIMATE_ERROR: f64 = 1.4;
+
+/// A record's noise level, in its unit, and where it came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Noise {
+    /// Standard deviation, in the record's unit.
+    pub sigma: f64,
+    /// Where it came from.
+    pub source: NoiseSource,
+    /// Samples of the record the estimate used (0 if given or the floor).
+    pub samples: usize,
+}
+
+impl Noise {
+    /// Relative standard error of `sigma`: 0 if given or the floor, else
+    /// [`ESTIMATE_ERROR`] / √samples.
+    pub fn relative_error(&self) -> f64 {
+        match self.source {
+            NoiseSource::Given | NoiseSource::Floor => 0.0,
+            NoiseSource::Baseline | NoiseSource::Record => {
+                ESTIMATE_ERROR / (self.samples.max(1) as f64).sqrt()
+            }
+        }
+    }
+}
+
 /// Where a record's noise level came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NoiseSource {
@@ -47,20 +77,22 @@ impl NoiseSource {
     }
 }
 
-/// The noise level of `values` (one record, in its unit) and where it came from.
-pub fn estimate(values: &[f64]) -> (f64, NoiseSource) {
+/// The noise level of `values` (one record, in its unit), where it came from and how many
+/// samples it used.
+pub fn estimate(values: &[f64]) -> Noise {
     let peak = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let onset = values.iter().position(|v| v.abs() >= ONSET_FRACTION * peak).unwrap_or(0);
-    let (sigma, source) = if onset >= MIN_BASELINE_SAMPLES {
-        (mad_of_second_differences(&values[..onset]), NoiseSource::Baseline)
+    let (used, source) = if onset >= MIN_BASELINE_SAMPLES {
+        (&values[..onset], NoiseSource::Baseline)
     } else {
-        (mad_of_second_differences(values), NoiseSource::Record)
+        (values, NoiseSource::Record)
     };
+    let sigma = mad_of_second_differences(used);
     let floor = NOISE_FLOOR * peak;
     if sigma > floor {
-        (sigma, source)
+        Noise { sigma, source, samples: used.len() }
     } else {
-        (floor.max(f64::MIN_POSITIVE), NoiseSource::Floor)
+        Noise { sigma: floor.max(f64::MIN_POSITIVE), source: NoiseSource::Floor, samples: 0 }
     }
 }
 
@@ -103,7 +135,7 @@ mod tests {
                 3e-5 + pulse + 2e-6 * rng.sample()
             })
             .collect();
-        let (sigma, source) = estimate(&values);
+        let Noise { sigma, source, .. } = estimate(&values);
         assert_eq!(source, NoiseSource::Baseline);
         // 400 samples: the MAD's standard error is about 0.05 σ; measured 1.6 %.
         assert!((sigma / 2e-6 - 1.0).abs() < 0.15, "{sigma}");
@@ -114,11 +146,30 @@ mod tests {
         let mut rng = Gaussian::new(11);
         let ramp: Vec<f64> = (0..1000).map(|i| 1.0 + i as f64 * 1e-3).collect();
         let noisy: Vec<f64> = ramp.iter().map(|v| v + 1e-3 * rng.sample()).collect();
-        let (sigma, source) = estimate(&noisy);
+        let Noise { sigma, source, .. } = estimate(&noisy);
         assert_eq!(source, NoiseSource::Record);
         assert!((sigma / 1e-3 - 1.0).abs() < 0.15, "{sigma}");
-        let (sigma, source) = estimate(&ramp);
+        let Noise { sigma, source, .. } = estimate(&ramp);
         assert_eq!(source, NoiseSource::Floor);
         assert_eq!(sigma, NOISE_FLOOR * ramp[999]);
+    }
+
+    #[test]
+    fn the_estimate_s_spread_over_white_records_is_its_stated_error() {
+        // 4 000 records of 400 samples: the spread of σ's estimate is ESTIMATE_ERROR / 20, which
+        // 4 000 trials measure to about 1.5 % (seeds of the same simulation in numpy scatter
+        // 1.5 %); measured +3.2 % (tolerance 10 %) and a mean 1.2e-3 off.
+        let mut rng = Gaussian::new(5);
+        let estimates: Vec<f64> = (0..4000)
+            .map(|_| {
+                let values: Vec<f64> = (0..400).map(|_| rng.sample()).collect();
+                mad_of_second_differences(&values)
+            })
+            .collect();
+        let mean = estimates.iter().sum::<f64>() / 4000.0;
+        let var = estimates.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / 3999.0;
+        let noise = Noise { sigma: mean, source: NoiseSource::Baseline, samples: 400 };
+        assert!((var.sqrt() / mean / noise.relative_error() - 1.0).abs() < 0.1, "{var}");
+        assert!((mean - 1.0).abs() < 0.01, "{mean}");
     }
 }

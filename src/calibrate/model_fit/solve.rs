@@ -1,17 +1,17 @@
 //! The minimisation of the objective `½ mean(r²)` (divided by its start value, so that the
-//! tolerances are relative) with a backtracking (Armijo) line search of argmin, by one of two
-//! methods that both use the finite-difference Jacobian J of the residuals, which every
-//! gradient needs anyway:
+//! tolerances are relative) by one of two methods that both use the finite-difference Jacobian
+//! J of the residuals, which every gradient needs anyway:
 //!
 //! - [`Method::GaussNewton`] (the default): each iteration steps along the Gauss–Newton
 //!   direction `−(JᵀJ)⁻¹ Jᵀr` of the current Jacobian (eigenvalues of JᵀJ floored at
-//!   [`EIGEN_FLOOR`] × the largest), shortened by the line search: quadratic convergence on a
-//!   target the model can match, so few iterations and runs.
-//! - [`Method::Lbfgs`]: argmin's L-BFGS, preconditioned by the Gauss–Newton Hessian at the
-//!   start: it works in `v` with `u = M v`, `M = (JᵀJ/N)^(−1/2)` of the start (same floor), so
-//!   that its first step is the Gauss–Newton step and its quasi-Newton updates learn the rest.
-//!   Measured on B1/G2 it needs 16 iterations and 87 runs where Gauss–Newton needs 4 and 26
-//!   (docs/calibration.md).
+//!   [`EIGEN_FLOOR`] × the largest) in a trust region, with a second start when the fit ends on
+//!   a bound it did not start on ([`super::gauss_newton`]): quadratic convergence on a target
+//!   the model can match, so few iterations and runs.
+//! - [`Method::Lbfgs`]: argmin's L-BFGS with argmin's backtracking (Armijo) line search,
+//!   preconditioned by the Gauss–Newton Hessian at the start: it works in `v` with `u = M v`,
+//!   `M = (JᵀJ/N)^(−1/2)` of the start (same floor), so that its first step is the Gauss–Newton
+//!   step and its quasi-Newton updates learn the rest. Measured on B1/G2 it needs 16 iterations
+//!   and 87 runs where Gauss–Newton needs 4 and 26 (docs/calibration.md).
 //!
 //! Bounds: every point is projected into the box of the coordinates before it is evaluated
 //! ([`super::params::Coordinates::project`]), and a coordinate on a bound that the gradient
@@ -19,28 +19,24 @@
 //! others only).
 //!
 //! Failures: a run that fails (unstable) or a point outside the model (a law the case rejects)
-//! has cost +inf, so the Armijo test rejects it and the line search halves its step; the point
-//! is recorded with its parameters. A line search ends the fit (not with an error) when its step falls below the
+//! has cost +inf, so the step is refused and shortened; the point is recorded with its
+//! parameters. A search ends the fit (not with an error) when its step falls below the
 //! finite-difference step (the gradient cannot resolve a smaller one: converged to the
-//! resolution) or after [`MAX_BACKTRACKS`] halvings without enough decrease. Gauss–Newton also
-//! stops when its step would lower χ² (Σr² of the noise-weighted residuals) by less than
-//! [`MIN_CHI2_DECREASE`], when the step is below [`STEP_OF_ERROR`] of every parameter's standard
-//! error (the statistics cannot tell the next point from this one) or when the objective falls
-//! by less than [`RELATIVE_DECREASE`] of itself.
+//! resolution) or after [`MAX_BACKTRACKS`] refused steps.
 
 use std::cell::RefCell;
 use std::time::Instant;
 
-use argmin::core::{CostFunction, Error, Executor, Gradient, LineSearch, State};
+use argmin::core::{CostFunction, Error, Executor, Gradient, State};
 use argmin::solver::linesearch::condition::ArmijoCondition;
 use argmin::solver::linesearch::BacktrackingLineSearch;
 use argmin::solver::quasinewton::LBFGS;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use super::super::stats::Uncertainty;
 use super::evaluate::{Evaluator, Outcome};
 use super::fd::{linearize, Linearization, Scheme};
-use super::params::Bound;
+use super::gauss_newton;
+use super::params::{Bound, Unknown};
 use super::ModelFitError;
 
 /// Eigenvalues of the start's Gauss–Newton Hessian below this fraction of the largest are
@@ -50,15 +46,6 @@ pub const EIGEN_FLOOR: f64 = 1e-10;
 pub const MAX_BACKTRACKS: usize = 10;
 /// Armijo's sufficient-decrease constant.
 const ARMIJO: f64 = 1e-4;
-/// A Gauss–Newton iteration that lowers the objective by less than this fraction ends the fit.
-pub const RELATIVE_DECREASE: f64 = 1e-10;
-/// A Gauss–Newton step below this fraction of every parameter's standard error ends the fit.
-pub const STEP_OF_ERROR: f64 = 0.01;
-/// A Gauss–Newton step whose predicted decrease of Σr² (the residuals weighted by the records'
-/// noise, so Σr² is χ²) is below this ends the fit: the step moves the parameters by less than
-/// 0.1 of their joint standard error (Δχ² = 0.01), which the records cannot tell apart.
-pub const MIN_CHI2_DECREASE: f64 = 0.01;
-
 /// How to minimise.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
@@ -167,10 +154,16 @@ pub fn minimise(
         Method::GaussNewton => DMatrix::identity(n, n),
         Method::Lbfgs => preconditioner,
     };
-    let problem =
-        Problem { eval, m, weight, options: *options, log: RefCell::new(Log::new(start, started)) };
+    let problem = Problem {
+        eval,
+        m,
+        weight,
+        options: *options,
+        log: RefCell::new(Log::new(start, started)),
+        held: RefCell::new(vec![false; n]),
+    };
     let reason = match options.method {
-        Method::GaussNewton => gauss_newton(&problem),
+        Method::GaussNewton => gauss_newton::minimise(&problem),
         Method::Lbfgs => lbfgs(&problem)?,
     };
     let log = problem.log.into_inner();
@@ -201,101 +194,6 @@ fn lbfgs(problem: &Problem) -> Result<Option<String>, ModelFitError> {
     })
 }
 
-/// Gauss–Newton iterations on `problem` (whose coordinates are `u` itself), each step found by
-/// argmin's backtracking line search; the reason it stopped.
-fn gauss_newton(problem: &Problem) -> Option<String> {
-    let stopped = |e: Error| Some(format!("the optimiser stopped: {e}"));
-    let mut u = DVector::zeros(problem.m.ncols());
-    if let Err(e) = problem.gradient(&u) {
-        return stopped(e);
-    }
-    for _ in 0..problem.options.max_iterations {
-        let step = match gauss_newton_step(problem) {
-            Ok(step) => step,
-            Err(reason) => return Some(reason),
-        };
-        let cost = step.cost;
-        u = match search_along(problem, &u, step) {
-            Ok(u) => DVector::from_vec(problem.u(&u)),
-            Err(e) => return stopped(e),
-        };
-        if let Err(e) = problem.gradient(&u) {
-            return stopped(e);
-        }
-        let new = problem.log.borrow().last.cost * problem.weight;
-        if cost - new <= RELATIVE_DECREASE * cost {
-            return Some(format!(
-                "converged: the objective fell by less than {RELATIVE_DECREASE:e} of itself"
-            ));
-        }
-    }
-    Some(format!("reached the limit of {} iterations", problem.options.max_iterations))
-}
-
-/// A search direction with the gradient and cost where it starts (weighted).
-struct Step {
-    direction: DVector<f64>,
-    gradient: DVector<f64>,
-    cost: f64,
-}
-
-/// The Gauss–Newton step of the last linearization, or why there is none worth taking: every
-/// component below [`STEP_OF_ERROR`] of its parameter's standard error (the statistics of the
-/// fit cannot tell the next point from this one).
-fn gauss_newton_step(problem: &Problem) -> Result<Step, String> {
-    let log = problem.log.borrow();
-    let lin = &log.last;
-    let free = problem.free(lin);
-    if !free.iter().any(|f| *f) {
-        return Err("converged: every parameter is on a bound the objective pushes against".into());
-    }
-    let gradient = problem.masked_gradient(lin) * problem.weight;
-    let reduced = lin.jacobian.select_columns(
-        free.iter().enumerate().filter(|(_, f)| **f).map(|(k, _)| k).collect::<Vec<_>>().iter(),
-    );
-    let points = lin.residuals.len() as f64;
-    let hessian = reduced.transpose() * &reduced * (problem.weight / points);
-    let inverse = eigen_power(&hessian, -1.0).map_err(|e| e.to_string())?;
-    let free_gradient: Vec<f64> =
-        gradient.iter().zip(&free).filter(|(_, f)| **f).map(|(g, _)| *g).collect();
-    let reduced_step = -(inverse * DVector::from_vec(free_gradient));
-    let mut direction = DVector::zeros(free.len());
-    let mut next = reduced_step.iter();
-    for (k, f) in free.iter().enumerate() {
-        if *f {
-            direction[k] = next.next().copied().unwrap_or(0.0);
-        }
-    }
-    let predicted = -points * gradient.dot(&direction) / problem.weight;
-    if predicted < MIN_CHI2_DECREASE {
-        return Err(format!(
-            "converged: the Gauss–Newton step would lower χ² by {predicted:.1e}, less than \
-             {MIN_CHI2_DECREASE} (below 0.1 of the joint standard error)"
-        ));
-    }
-    let errors = Uncertainty::gauss_newton(&reduced, &lin.residuals).std_errors;
-    let negligible = reduced_step
-        .iter()
-        .zip(&errors)
-        .all(|(d, se)| se.is_some_and(|se| d.abs() < STEP_OF_ERROR * se));
-    if negligible {
-        return Err(format!(
-            "converged: the Gauss–Newton step is below {STEP_OF_ERROR} of every standard error"
-        ));
-    }
-    Ok(Step { direction, gradient, cost: lin.cost * problem.weight })
-}
-
-/// The point argmin's backtracking line search accepts along `step` from `u`.
-fn search_along(problem: &Problem, u: &DVector<f64>, step: Step) -> Result<DVector<f64>, Error> {
-    let mut search = line_search().map_err(Error::new)?;
-    search.search_direction(step.direction);
-    let mut result = Executor::new(problem, search)
-        .configure(|state| state.param(u.clone()).gradient(step.gradient).cost(step.cost))
-        .run()?;
-    result.state.take_param().ok_or_else(|| Error::msg("the line search returned no point"))
-}
-
 /// argmin's backtracking line search on the coordinates.
 type Backtracking = BacktrackingLineSearch<DVector<f64>, DVector<f64>, ArmijoCondition<f64>, f64>;
 
@@ -309,7 +207,7 @@ fn line_search() -> Result<Backtracking, ModelFitError> {
 /// `Q diag(λ^power) Qᵀ` of the symmetric positive semi-definite `h = Q diag(λ) Qᵀ`, its
 /// eigenvalues floored at [`EIGEN_FLOOR`] × the largest (power −1: a pseudo-inverse; −½: the
 /// preconditioner).
-fn eigen_power(h: &DMatrix<f64>, power: f64) -> Result<DMatrix<f64>, ModelFitError> {
+pub(super) fn eigen_power(h: &DMatrix<f64>, power: f64) -> Result<DMatrix<f64>, ModelFitError> {
     let eigen = SymmetricEigen::new(h.clone());
     let largest = eigen.eigenvalues.iter().fold(0.0_f64, |m, l| m.max(*l));
     if !(largest > 0.0 && largest.is_finite()) {
@@ -327,17 +225,17 @@ fn optimizer(e: Error) -> ModelFitError {
 }
 
 /// The record the problem keeps while argmin drives it.
-struct Log {
+pub(super) struct Log {
     /// Lowest objective seen at an iterate or line-search point, and where.
-    best: (f64, Vec<f64>),
+    pub(super) best: (f64, Vec<f64>),
     /// The last linearization: the base of the running line search.
-    last: Linearization,
+    pub(super) last: Linearization,
     /// Halvings in the running line search.
     backtracks: usize,
     iterations: Vec<IterationRecord>,
     failed: Vec<FailedEvaluation>,
     /// Why a line search ended the fit, if one did.
-    stop: Option<String>,
+    pub(super) stop: Option<String>,
     /// When the running iteration began, and the counters then.
     since: (Instant, usize, usize),
 }
@@ -357,33 +255,46 @@ impl Log {
 }
 
 /// The objective in the preconditioned coordinates `v` (u = M v), for argmin.
-struct Problem<'e, 'a> {
-    eval: &'e Evaluator<'a>,
-    m: DMatrix<f64>,
-    weight: f64,
-    options: SolveOptions,
-    log: RefCell<Log>,
+pub(super) struct Problem<'e, 'a> {
+    pub(super) eval: &'e Evaluator<'a>,
+    pub(super) m: DMatrix<f64>,
+    pub(super) weight: f64,
+    pub(super) options: SolveOptions,
+    pub(super) log: RefCell<Log>,
+    /// Coordinates held at their value whatever the gradient says (a second start's first
+    /// stage).
+    held: RefCell<Vec<bool>>,
 }
 
 impl Problem<'_, '_> {
     /// The point `u = M v`, moved into the box of the coordinates (the objective is only ever
     /// evaluated inside it).
-    fn u(&self, v: &DVector<f64>) -> Vec<f64> {
+    pub(super) fn u(&self, v: &DVector<f64>) -> Vec<f64> {
         self.eval.coordinates().project((&self.m * v).as_slice())
     }
 
     /// Which coordinates are free at `lin`: not on a bound that the gradient pushes against.
-    fn free(&self, lin: &Linearization) -> Vec<bool> {
+    pub(super) fn free(&self, lin: &Linearization) -> Vec<bool> {
         let coordinates = self.eval.coordinates();
+        let held = self.held.borrow();
         lin.gradient()
             .iter()
             .enumerate()
-            .map(|(k, g)| match coordinates.bound_of(k, &lin.u) {
-                Some(Bound::Lower) => *g < 0.0,
-                Some(Bound::Upper) => *g > 0.0,
-                None => true,
+            .map(|(k, g)| {
+                !held[k]
+                    && match coordinates.bound_of(k, &lin.u) {
+                        Some(Bound::Lower) => *g < 0.0,
+                        Some(Bound::Upper) => *g > 0.0,
+                        None => true,
+                    }
             })
             .collect()
+    }
+
+    /// Hold exactly the coordinates `held` (by index).
+    pub(super) fn hold(&self, held: &[usize]) {
+        let mut mask = self.held.borrow_mut();
+        mask.iter_mut().enumerate().for_each(|(k, h)| *h = held.contains(&k));
     }
 
     /// The gradient of the objective at `lin` with respect to `u`, zero in the coordinates
@@ -392,6 +303,42 @@ impl Problem<'_, '_> {
         let free = self.free(lin);
         let g = lin.gradient();
         DVector::from_iterator(g.len(), g.iter().zip(&free).map(|(g, f)| if *f { *g } else { 0.0 }))
+    }
+
+    /// The largest change `|d_k|` of a coordinate that changes a run (a trigger delay does not:
+    /// it shifts the model's record without running it); 0 if none moves.
+    pub(super) fn run_length(&self, d: &DVector<f64>) -> f64 {
+        let unknowns = self.eval.coordinates().unknowns();
+        d.iter()
+            .zip(&unknowns)
+            .filter(|(_, k)| !matches!(k, Unknown::TimeOffset(_)))
+            .fold(0.0_f64, |m, (d, _)| m.max(d.abs()))
+    }
+
+    /// The largest `α ≤ 1` with `u + α d` in the box: a step that would cross a bound stops on
+    /// it, the other coordinates moving in proportion (projecting instead would let them take
+    /// the whole step that the crossing coordinate's move was meant to go with).
+    pub(super) fn to_box(&self, u: &DVector<f64>, d: &DVector<f64>) -> f64 {
+        let coordinates = self.eval.coordinates();
+        (0..d.len()).fold(1.0_f64, |alpha, k| {
+            let (lower, upper) = coordinates.bounds(k);
+            let room = if d[k] > 0.0 { upper - u[k] } else { lower - u[k] };
+            if d[k] == 0.0 || alpha * d[k].abs() <= room.abs() {
+                alpha
+            } else {
+                room.abs() / d[k].abs()
+            }
+        })
+    }
+
+    /// The weighted objective the last linearization predicts after the step `p`:
+    /// `w ½ mean((r + J p)²)`.
+    pub(super) fn model_cost(&self, p: DVector<f64>) -> f64 {
+        let log = self.log.borrow();
+        let lin = &log.last;
+        let change = &lin.jacobian * p;
+        let sum: f64 = lin.residuals.iter().zip(change.iter()).map(|(r, c)| (r + c).powi(2)).sum();
+        0.5 * sum / lin.residuals.len() as f64 * self.weight
     }
 
     /// Stop the line search if its step is below the finite-difference step, or it has halved
