@@ -2,13 +2,16 @@
 
 use super::{bad, failed, output_dir, CliResult};
 use shpb_study::fe::{self, FeModel, FeOptions, FeRunError};
+use shpb_study::mesh::specimen_mesh;
+use shpb_study::shpb::case::is_mesh_preset;
 use shpb_study::shpb::Case;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The finite-element referee of a case: an axisymmetric CalculiX model of the same compression.
 ///
-/// Turns the case's specimen (diameter, height), material (E, ν, the hardening of Eq. 10
-/// tabulated finely in true stress against equivalent plastic strain), friction μ and travel
+/// Turns the case's specimen (diameter, height; for a mesh file the cylinder of its extent),
+/// material (E, ν, the hardening of Eq. 10 or Johnson–Cook tabulated finely in true stress
+/// against equivalent plastic strain), friction μ and travel
 /// (loading.velocity × loading.end_time) into a CalculiX deck: CAX8R elements on the upper half
 /// of the cross-section (mid-plane symmetry), NLGEOM, a rigid platen with surface-to-surface
 /// penalty contact and Coulomb friction on the top face and the side (which may fold onto it),
@@ -27,7 +30,10 @@ use std::path::PathBuf;
 ///
 /// CalculiX 2.20 (Debian/Ubuntu: apt-get install calculix-ccx) took 13 min for the default
 /// mesh (16 elements across the radius, 100 increments) and 2 min for --elements 8 on this
-/// project's busy 2-core machine. Only velocity-loaded cases (loading.kind = "velocity").
+/// project's busy 2-core machine. Only velocity-loaded cases (loading.kind = "velocity")
+/// of a rate-independent, isothermal law: a case with material.rate_law or
+/// material.thermal_law is refused (the referee is quasi-static and isothermal), as is a mesh
+/// file that is not a cylinder of axis y.
 ///
 /// Example: shpb-study fe-reference studies/paper.toml -o results/paper-fe
 ///
@@ -57,9 +63,22 @@ pub struct FeReferenceArgs {
     ccx: String,
 }
 
+/// The case of `path` with, for a specimen mesh file, the diameter and height of the mesh's
+/// extent (bad input if it is not a cylinder of axis y).
+fn referee_case(path: &Path) -> CliResult<Case> {
+    let case = Case::from_path(path).map_err(bad)?;
+    let s = &case.specimen;
+    if is_mesh_preset(&s.mesh) {
+        return Ok(case);
+    }
+    let mesh = specimen_mesh(&s.mesh, s.diameter, s.height)
+        .map_err(|e| bad(format!("{}: specimen.mesh: {e}", path.display())))?;
+    fe::with_mesh_extent(&case, &mesh).map_err(|e| bad(format!("{}: {e}", path.display())))
+}
+
 /// Run `shpb-study fe-reference`.
 pub fn run(args: &FeReferenceArgs) -> CliResult {
-    let case = Case::from_path(&args.case).map_err(bad)?;
+    let case = referee_case(&args.case)?;
     let options = FeOptions {
         radial_elements: args.elements,
         increments: args.increments,

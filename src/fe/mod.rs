@@ -7,10 +7,13 @@
 //!   elements (8-node quadratic, reduced integration, which does not lock under plastic
 //!   incompressibility), with the mid-plane y = 0 a symmetry plane (both platens carry the same
 //!   friction) and the axis r = 0 held radially;
-//! - finite strain (`NLGEOM`), `*ELASTIC` with the case's E and ν, `*PLASTIC` with Eq. 10
-//!   tabulated in true (Cauchy) stress against the equivalent plastic strain at
-//!   [`TABLE_POINTS`] points up to α = [`TABLE_MAX_STRAIN`] (closer near α = 0, where the
-//!   exponential term bends);
+//! - finite strain (`NLGEOM`), `*ELASTIC` with the case's E and ν, `*PLASTIC` with the case's
+//!   hardening y(α) (Eq. 10 or Johnson–Cook's A + B αⁿ) tabulated in true (Cauchy) stress
+//!   against the equivalent plastic strain at [`TABLE_POINTS`] points up to
+//!   α = [`TABLE_MAX_STRAIN`] (closer near α = 0, where Eq. 10's exponential and the power law
+//!   bend); a case with a rate law or a thermal law is refused (the referee is quasi-static and
+//!   isothermal), and a specimen mesh file is modelled as the cylinder of its real extent
+//!   ([`with_mesh_extent`]);
 //! - a rigid platen (one row of elements whose every node is prescribed), 2.2 specimen radii
 //!   wide, so that the side may fold onto it; surface-to-surface `*CONTACT PAIR` of the
 //!   specimen's top face and side (slave) against the platen (master), linear penalty
@@ -29,6 +32,8 @@
 //! This file is physics only (no files, no processes); [`run_referee`] writes the deck into a
 //! folder, runs CalculiX there and reads its output (`shpb-study fe-reference`).
 
+use crate::material::{RateLaw, ThermalLaw};
+use crate::mesh::HexMesh;
 use crate::shpb::case::LoadingKind;
 use crate::shpb::Case;
 
@@ -137,7 +142,8 @@ pub fn penalty_slope(case: &Case) -> f64 {
 }
 
 /// The equivalent plastic strains of the tabulated hardening curve: 0 to
-/// [`TABLE_MAX_STRAIN`], quadratically spaced (fine where Eq. 10's exponential bends).
+/// [`TABLE_MAX_STRAIN`], quadratically spaced (fine where Eq. 10's exponential and the power
+/// law bend).
 fn table_strains() -> impl Iterator<Item = f64> {
     let last = (TABLE_POINTS - 1) as f64;
     (0..TABLE_POINTS).map(move |k| TABLE_MAX_STRAIN * (k as f64 / last).powi(2))
@@ -269,7 +275,7 @@ impl FeModel {
         platen.node_lines(&mut deck);
         let (top, side) = element_lines(&mut deck, &specimen, &platen);
         surfaces_and_sets(&mut deck, &specimen, &platen, &top, &side);
-        material_lines(&mut deck, case);
+        material_lines(&mut deck, case)?;
         contact_lines(&mut deck, case);
         step_lines(&mut deck, travel / 2.0, options.increments);
         let surface_radius = surface_nodes(&specimen)
@@ -378,6 +384,7 @@ impl FeModel {
 
 /// The options and the case within what the referee models.
 fn check_options(case: &Case, options: &FeOptions) -> Result<(), FeError> {
+    check_law(case)?;
     if case.loading.kind != LoadingKind::Velocity {
         return Err(FeError::Unsupported(
             "loading.kind = \"bars\": the referee models the paper's loading only (s_i at loading.velocity, s_t fixed)".into(),
@@ -406,6 +413,76 @@ fn check_options(case: &Case, options: &FeOptions) -> Result<(), FeError> {
         )));
     }
     Ok(())
+}
+
+/// Refuse a law the quasi-static, isothermal referee cannot represent: a strain-rate factor
+/// (its load increments carry no physical time, and `*PLASTIC` is rate-independent) and
+/// thermal softening (no heat equation: the adiabatic heating the case's law softens with is
+/// not modelled).
+fn check_law(case: &Case) -> Result<(), FeError> {
+    let m = &case.material;
+    if m.plasticity && m.rate_law != RateLaw::None {
+        return Err(FeError::Unsupported(format!(
+            "material.rate_law = \"{}\": the referee is quasi-static (its load increments have no physical time, its *PLASTIC table no rate), so it cannot represent a strain-rate law; refer the rate-independent law (remove material.rate_law) or compare at one rate yourself",
+            law_name(&m.rate_law)
+        )));
+    }
+    if m.plasticity && m.thermal_law != ThermalLaw::None {
+        return Err(FeError::Unsupported(format!(
+            "material.thermal_law = \"{}\": the referee is isothermal (no adiabatic heating), so it cannot represent thermal softening; refer the law without it (remove material.thermal_law)",
+            law_name(&m.thermal_law)
+        )));
+    }
+    Ok(())
+}
+
+/// The case-file name of a law key's value (`johnson_cook`).
+fn law_name<T: serde::Serialize>(law: &T) -> String {
+    serde_json::to_value(law).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
+/// Largest relative difference of a specimen mesh's x and z extents, and of its volume from
+/// that of the cylinder of its extent, that the axisymmetric referee accepts as a cylinder of
+/// axis y (a faceted hexahedral cylinder of 8 segments on the circle has 90 % of it).
+const CYLINDER_TOLERANCE: f64 = 0.12;
+
+/// `case` with `specimen.diameter` and `specimen.height` set to the extent of its specimen
+/// mesh `mesh` (a mesh file): the referee models the specimen the case runs. Refused unless the
+/// mesh is a cylinder of axis y: equal x and z extents and the volume of that cylinder, within
+/// [`CYLINDER_TOLERANCE`].
+pub fn with_mesh_extent(case: &Case, mesh: &HexMesh) -> Result<Case, FeError> {
+    let not = |why: String| {
+        FeError::Unsupported(format!(
+            "specimen.mesh = {:?}: {why}; the axisymmetric referee models a cylinder of axis y",
+            crate::limits::shorten(&case.specimen.mesh)
+        ))
+    };
+    let (lo, hi) = mesh.bounding_box().ok_or_else(|| not("the mesh has no nodes".into()))?;
+    let extent = hi - lo;
+    let diameter = 0.5 * (extent.x + extent.z);
+    let number = crate::limits::number;
+    if (extent.x - extent.z).abs() > CYLINDER_TOLERANCE * diameter {
+        return Err(not(format!(
+            "it spans {} m along x and {} m along z",
+            number(extent.x),
+            number(extent.z)
+        )));
+    }
+    let cylinder = std::f64::consts::PI * diameter * diameter / 4.0 * extent.y;
+    let volume = mesh.volume();
+    if (volume / cylinder - 1.0).abs() > CYLINDER_TOLERANCE {
+        return Err(not(format!(
+            "its volume {} m³ is {} of the cylinder of its extent ({} m across, {} m high)",
+            crate::limits::approx(volume),
+            crate::limits::approx(volume / cylinder),
+            number(diameter),
+            number(extent.y)
+        )));
+    }
+    let mut real = case.clone();
+    real.specimen.diameter = diameter;
+    real.specimen.height = extent.y;
+    Ok(real)
 }
 
 /// The grid positions of the specimen's side (r = R) and top face (y = H/2), corner once.
@@ -470,18 +547,17 @@ fn surfaces_and_sets(
     set_lines(out, surface_nodes(specimen).into_iter().map(|(i, j)| specimen.node(i, j)));
 }
 
-/// The specimen's material (E, ν, Eq. 10 tabulated) and the platen's (never strained: all its
-/// nodes are prescribed).
-fn material_lines(out: &mut String, case: &Case) {
+/// The specimen's material (E, ν, the hardening y(α) tabulated) and the platen's (never
+/// strained: all its nodes are prescribed).
+fn material_lines(out: &mut String, case: &Case) -> Result<(), FeError> {
     let m = &case.material;
     out.push_str("*MATERIAL,NAME=SPECIMEN\n*ELASTIC\n");
     out.push_str(&format!("{:.9e},{}\n", m.youngs_modulus, m.poisson_ratio));
-    if m.plasticity {
+    let law = m.principal_law().map_err(|e| FeError::Unsupported(e.to_string()))?;
+    if let Some(hardening) = law.hardening {
         out.push_str("*PLASTIC\n");
         for a in table_strains() {
-            let y = m.saturation_stress
-                + (m.yield_stress - m.saturation_stress) * (-m.hardening_exponent * a).exp()
-                + m.linear_hardening * a;
+            let y = hardening.yield_stress(a);
             out.push_str(&format!("{y:.9e},{a:.9e}\n"));
         }
     }
@@ -489,6 +565,7 @@ fn material_lines(out: &mut String, case: &Case) {
     out.push_str(&format!("{:.9e},0.25\n", 100.0 * m.youngs_modulus));
     out.push_str("*SOLID SECTION,ELSET=SPECIMEN,MATERIAL=SPECIMEN\n");
     out.push_str("*SOLID SECTION,ELSET=PLATENS,MATERIAL=PLATEN\n");
+    Ok(())
 }
 
 /// Penalty contact with Coulomb friction (μ of the case, stick slope a tenth of the penalty

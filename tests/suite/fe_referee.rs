@@ -135,3 +135,103 @@ fn friction_force_and_barrel_agree_with_the_referee() {
     // Measured +1.6 % (the largest material-point radius, half an element inside the surface).
     assert!(barrel.abs() < 0.05, "radius growth {barrel:+.3} off the referee's {r_fe:.4}");
 }
+
+/// The `*PLASTIC` rows of a deck: (true stress Pa, equivalent plastic strain).
+fn plastic_table(deck: &str) -> Vec<(f64, f64)> {
+    let start = deck.find("*PLASTIC\n").expect("a *PLASTIC card") + "*PLASTIC\n".len();
+    deck[start..]
+        .lines()
+        .take_while(|l| !l.starts_with('*'))
+        .map(|l| {
+            let (y, a) = l.split_once(',').expect("two values");
+            (y.parse().expect("stress"), a.parse().expect("strain"))
+        })
+        .collect()
+}
+
+/// The homogeneous frictionless force of the power law `A + B αⁿ` (elastic modulus `e`) on a
+/// specimen of initial section `area0` at engineering strain `strain_eng`: the true stress
+/// solves `σ = A + B (ln(1/(1 − e)) − σ/E)ⁿ` (fixed point), on the section `A0 / (1 − e)`.
+fn power_law_force(a: f64, b: f64, n: f64, e: f64, area0: f64, strain_eng: f64) -> f64 {
+    let strain_true = -(1.0 - strain_eng).ln();
+    let mut stress = a;
+    for _ in 0..100 {
+        stress = a + b * (strain_true - stress / e).max(0.0).powf(n);
+    }
+    stress * area0 / (1.0 - strain_eng)
+}
+
+#[test]
+fn johnson_cook_hardening_is_tabulated_and_calculix_follows_it() {
+    use shpb_study::material::HardeningLaw;
+    let mut case = paper(0.0);
+    case.material.hardening = HardeningLaw::JohnsonCook;
+    let m = &case.material;
+    let (a, b, n, e) =
+        (m.yield_stress, m.power_law_modulus, m.power_law_exponent, m.youngs_modulus);
+    let options = FeOptions { radial_elements: 4, increments: 20, grading: 1.0 };
+    let table = plastic_table(FeModel::new(&case, &options).expect("deck").deck());
+    assert_eq!(table.len(), shpb_study::fe::TABLE_POINTS);
+    // The closed form at every tabulated strain (printed to 10 digits); at α = 0.05 the law
+    // gives 860.8 MPa, where y0 = A alone is 626 MPa.
+    for &(y, alpha) in &table {
+        let law = a + b * alpha.powf(n);
+        assert!((y / law - 1.0).abs() < 1e-8, "α = {alpha}: {y} Pa against {law} Pa");
+    }
+    let near = table.iter().min_by(|p, q| (p.1 - 0.05).abs().total_cmp(&(q.1 - 0.05).abs()));
+    let (y, alpha) = *near.expect("rows");
+    assert!((alpha - 0.05).abs() < 3e-3 && (y - 8.6e8).abs() < 5e6, "{y} Pa at α = {alpha}");
+    if skip() {
+        return;
+    }
+    let rows = referee(&case, 4, 20, "johnson-cook");
+    let radius = case.specimen.diameter / 2.0;
+    let area0 = std::f64::consts::PI * radius * radius;
+    let worst = rows
+        .iter()
+        .filter(|r| r.strain_eng >= 0.02)
+        .map(|r| (r.f_i_N / power_law_force(a, b, n, e, area0, r.strain_eng) - 1.0).abs())
+        .fold(0.0_f64, f64::max);
+    eprintln!("Johnson–Cook referee: f_i within {worst:.4} of the homogeneous power law");
+    // Measured 0.5 % (4 elements, 20 increments: CalculiX's Cauchy yield and elastic volume
+    // change against the rigid-plastic closed form); a table of y0 = A alone is 40 % low.
+    assert!(worst < 0.05, "f_i deviates from the homogeneous power-law force by {worst:.4}");
+    assert_eq!(rows.len(), 21);
+}
+
+#[test]
+fn a_rate_or_a_thermal_law_is_refused_naming_its_key() {
+    use shpb_study::material::{RateLaw, ThermalLaw};
+    let mut case = paper(0.1);
+    case.material.rate_law = RateLaw::CowperSymonds;
+    let e = FeModel::new(&case, &FeOptions::default()).expect_err("rate law");
+    assert!(e.to_string().contains("material.rate_law = \"cowper_symonds\""), "{e}");
+    assert!(e.to_string().contains("quasi-static"), "{e}");
+    case.material.rate_law = RateLaw::None;
+    case.material.thermal_law = ThermalLaw::JohnsonCook;
+    let e = FeModel::new(&case, &FeOptions::default()).expect_err("thermal law");
+    assert!(e.to_string().contains("material.thermal_law = \"johnson_cook\""), "{e}");
+    assert!(e.to_string().contains("isothermal"), "{e}");
+}
+
+#[test]
+fn a_mesh_file_is_referred_at_its_extent_and_a_box_is_refused() {
+    use shpb_study::fe::with_mesh_extent;
+    // A cylinder 8 mm across and 5 mm high where the nominal specimen is 4 × 4 mm.
+    let case = paper(0.1);
+    let cylinder = specimen_mesh("B1", 8e-3, 5e-3).expect("mesh");
+    let real = with_mesh_extent(&case, &cylinder).expect("a cylinder");
+    assert!((real.specimen.diameter / 8e-3 - 1.0).abs() < 1e-9, "{}", real.specimen.diameter);
+    assert!((real.specimen.height / 5e-3 - 1.0).abs() < 1e-9, "{}", real.specimen.height);
+    let deck = FeModel::new(&real, &FeOptions::default()).expect("deck");
+    let header = deck.deck().lines().nth(1).expect("heading");
+    assert!(header.contains("travel"), "{header}");
+    assert!(
+        (shpb_study::fe::penalty_slope(&real) / shpb_study::fe::penalty_slope(&case) - 0.5).abs()
+            < 1e-9
+    );
+    // A 20 × 20 × 4 mm box spans a square: its volume is 4/π of the cylinder of its extent.
+    let b = shpb_study::mesh::box_mesh([4, 1, 4], [20e-3, 4e-3, 20e-3], 0.0);
+    let e = with_mesh_extent(&case, &b).expect_err("a box");
+    assert!(e.to_string().contains("1.27 of the cylinder"), "{e}");
+}
