@@ -11,7 +11,7 @@
 //! material's initial temperature.
 
 use super::case::Case;
-use super::model::{built_material, specimen_size, ModelError};
+use super::model::{built_material, check_within_bars, specimen_size, ModelError};
 use crate::material::{uniaxial_curve, MaterialError, PrincipalLaw, UniaxialLoading};
 use crate::mpm::Particles;
 use crate::output::plot::{scaled, Panel, Series};
@@ -37,19 +37,28 @@ pub fn analysis_setup(case: &Case, volume0: f64, height0: f64) -> Setup {
 
 /// [`analysis_setup`] with the specimen of `case`'s mesh, built as a run builds it: the setup
 /// `analyze --setup CASE` uses, so that it reads the case's signals.csv as the run did.
+/// Refused, as a bar-loaded run is, if the mesh is wider than the bars
+/// ([`check_within_bars`]).
 pub fn case_setup(case: &Case) -> Result<Setup, ModelError> {
-    let (volume0, height0) = case_specimen_size(case)?;
+    let particles = case_particles(case)?;
+    let [lo, hi] = particles.corner_bounds();
+    check_within_bars(case, hi - lo)?;
+    let (volume0, height0) = specimen_size(&particles);
     Ok(analysis_setup(case, volume0, height0))
+}
+
+/// The material points of `case`'s whole specimen, as a run builds them.
+fn case_particles(case: &Case) -> Result<Particles, ModelError> {
+    let s = &case.specimen;
+    let mesh = crate::mesh::specimen_mesh(&s.mesh, s.diameter, s.height)?;
+    Particles::from_mesh(&mesh, built_material(case)?.as_ref())
+        .map_err(|(element, source)| ModelError::Domain { element, source })
 }
 
 /// The initial volume `V0` (m³) and height `l0` (m) of `case`'s specimen, from its material
 /// points as a run builds them ([`specimen_size`]).
 pub fn case_specimen_size(case: &Case) -> Result<(f64, f64), ModelError> {
-    let s = &case.specimen;
-    let mesh = crate::mesh::specimen_mesh(&s.mesh, s.diameter, s.height)?;
-    let particles = Particles::from_mesh(&mesh, built_material(case)?.as_ref())
-        .map_err(|(element, source)| ModelError::Domain { element, source })?;
-    Ok(specimen_size(&particles))
+    Ok(specimen_size(&case_particles(case)?))
 }
 
 /// The initial section `A0 = V0 / l0` (m²) and height `l0` (m) of `case`'s specimen, as Eq. 14

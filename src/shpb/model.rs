@@ -507,17 +507,8 @@ fn check_size(
             });
         }
     }
-    let across = extent.x.max(extent.z);
-    if case.loading.kind == LoadingKind::Bars && across > case.bars.diameter * (1.0 + 1e-9) {
-        return Err(CaseError::Invalid {
-            key: "specimen.mesh".into(),
-            value: format!("{:?}", case.specimen.mesh),
-            allowed: format!(
-                "the mesh spans {} m across (x, z), which must be <= bars.diameter = {} m: the specimen sits on the bar face",
-                limits::number(across),
-                limits::number(case.bars.diameter)
-            ),
-        });
+    if case.loading.kind == LoadingKind::Bars {
+        check_within_bars(case, extent)?;
     }
     crate::shpb::case::check_grid(*spacing, extent.into(), "the specimen mesh")?;
     if case.contact.penalty.value().is_some() && !limits::PENALTY_FACTOR.contains(penalty / auto) {
@@ -533,6 +524,25 @@ fn check_size(
         });
     }
     Ok(())
+}
+
+/// Refuse a specimen whose mesh spans more across the axis (x, z; `extent` is its box's size,
+/// m) than `bars.diameter`: the specimen sits on the bar face. The mesh's real extent, not the
+/// nominal `specimen.diameter` (a mesh file has its own size).
+pub fn check_within_bars(case: &Case, extent: Vector3<f64>) -> Result<(), CaseError> {
+    let across = extent.x.max(extent.z);
+    if across <= case.bars.diameter * (1.0 + 1e-9) {
+        return Ok(());
+    }
+    Err(CaseError::Invalid {
+        key: "specimen.mesh".into(),
+        value: format!("{:?}", case.specimen.mesh),
+        allowed: format!(
+            "the mesh spans {} m across (x, z), which must be <= bars.diameter = {} m: the specimen sits on the bar face",
+            limits::number(across),
+            limits::number(case.bars.diameter)
+        ),
+    })
 }
 
 /// Refuse a run beyond [`limits::MAX_STEPS`] time steps or [`limits::MAX_POINT_STEPS`]
