@@ -90,6 +90,12 @@ pub fn shorten(text: &str) -> String {
     }
 }
 
+/// `text` with every space-separated word [`shorten`]ed (a parser's message that quotes a
+/// 309-digit value).
+pub fn shorten_words(text: &str) -> String {
+    text.split(' ').map(shorten).collect::<Vec<_>>().join(" ")
+}
+
 /// A number as a person writes it: plain between 0.001 and 10 000, else `1e6` style.
 pub fn number(v: f64) -> String {
     if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e4) {
@@ -433,7 +439,7 @@ pub const STRIKER_LENGTH: Range = Range::closed(
     "m",
     1e-3,
     100.0,
-    "a few mm to the longest rigs; its pulse 2 L / c must also end before its reflection reaches the incident gauge",
+    "a few mm to the longest rigs; its pulse (2 L / c, or a staircase of such steps for a striker of higher impedance than the bars) must also end before its reflection reaches the incident gauge",
 );
 /// Rise time of the incident pulse (also at most the striker's pulse 2 L / c).
 pub const RISE_TIME: Range = Range::closed(
@@ -524,7 +530,7 @@ pub const MAX_STRESS_MPA: f64 = 1e5;
 pub const MIN_PEAK_STRESS_PA: f64 = 1e4;
 
 /// The signal and curve plausibility checks, for docs/limits.md: (column, rule, why).
-pub const SIGNAL_CHECKS: [(&str, &str, &str); 5] = [
+pub const SIGNAL_CHECKS: [(&str, &str, &str); 7] = [
     (
         "analyze: `incident`, `transmitted` (as strain)",
         "magnitude <= 0.1",
@@ -549,6 +555,16 @@ pub const SIGNAL_CHECKS: [(&str, &str, &str); 5] = [
         "calibrate: `stress_Pa`, `stress_true_Pa`, `stress_eng_Pa`",
         "peak >= 1e4 Pa",
         "no SHPB specimen flows below 10 kPa; smaller peaks are MPa under a Pa header",
+    ),
+    (
+        "calibrate --model, --campaign: targets `incident`, `transmitted`",
+        "magnitude <= 0.1 (as strain, or bridge volts times the case's strain per volt)",
+        "the check of analyze: bars stay elastic; larger values are microstrain or volts",
+    ),
+    (
+        "calibrate --model, --campaign: targets `f_i_N`, `f_t_N`, `f_a_N`",
+        "peak >= 1 % of material.yield_stress × the specimen's section",
+        "a specimen that flows carries about its yield force; a column in kN reads 1000 × too small",
     ),
 ];
 
@@ -593,6 +609,8 @@ pub const MAX_FILTER_ORDER: usize = 12;
 pub const MAX_CURVE_POINTS: usize = 1_000_000;
 /// Most starts of a calibration (`calibrate --starts`).
 pub const MAX_STARTS: usize = 1000;
+/// Most strain rates, and most temperatures, of one `export` (each a table of the card).
+pub const MAX_EXPORT_VALUES: usize = 100;
 /// Most curve points × starts of a calibration (each start evaluates the driver at every
 /// point, for tens to hundreds of iterations).
 pub const MAX_FIT_WORK: usize = 10_000_000;
@@ -731,7 +749,7 @@ pub const SETUP_RANGES: [Range; 22] = [
 pub const FE_RANGES: [Range; 1] = [FE_GRADING];
 
 /// Every size and count limit, in the order of docs/limits.md.
-pub const COUNTS: [Count; 25] = [
+pub const COUNTS: [Count; 26] = [
     Count { source: "output.snapshots", max: MAX_SNAPSHOTS as u64, why: "one .vtu file each" },
     Count {
         source: "loading.end_time / output.history_interval (history rows)",
@@ -819,6 +837,11 @@ pub const COUNTS: [Count; 25] = [
         why: "CalculiX prints every increment into the .dat file",
     },
     Count { source: "calibrate --starts", max: MAX_STARTS as u64, why: "each start is a full fit" },
+    Count {
+        source: "export --rates, --temperatures (values each)",
+        max: MAX_EXPORT_VALUES as u64,
+        why: "each value adds a table to the card; a test programme has 3–10",
+    },
     Count {
         source: "calibrate: curve points × starts",
         max: MAX_FIT_WORK as u64,

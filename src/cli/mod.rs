@@ -162,7 +162,10 @@ pub fn output_dir(dir: &std::path::Path) -> CliResult {
     if dir.exists() && !dir.is_dir() {
         return Err(bad(format!("-o {shown}: exists and is not a folder")));
     }
-    std::fs::create_dir_all(dir).map_err(|e| bad(format!("-o {shown}: cannot create it: {e}")))?;
+    std::fs::create_dir_all(dir).map_err(|e| match shpb_study::output::file_in_the_way(dir) {
+        Some(file) => bad(format!("-o {shown}: the file {} is in the way", file.display())),
+        None => bad(format!("-o {shown}: cannot create it: {e}")),
+    })?;
     let probe = dir.join(format!(".shpb-study-write-probe-{}", std::process::id()));
     std::fs::write(&probe, b"")
         .and_then(|()| std::fs::remove_file(&probe))

@@ -90,7 +90,7 @@ impl std::str::FromStr for Format {
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
     /// A requested value outside what the export allows.
-    #[error("{flag} {value}: {allowed}")]
+    #[error("{flag} {}: {allowed}", crate::limits::shorten(.value))]
     Option {
         /// The flag, e.g. `--rates`.
         flag: &'static str,
@@ -311,7 +311,7 @@ fn requested(
         return match given {
             Some(values) => Err(ExportError::Option {
                 flag,
-                value: values.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(","),
+                value: joined(values),
                 allowed: format!("{why}: drop {flag}"),
             }),
             None => Ok(Vec::new()),
@@ -323,7 +323,23 @@ fn requested(
     }
     values.sort_by(f64::total_cmp);
     values.dedup();
+    if values.len() > limits::MAX_EXPORT_VALUES {
+        return Err(ExportError::Option {
+            flag,
+            value: joined(&values),
+            allowed: format!(
+                "{} distinct values exceed the limit of {} (docs/limits.md)",
+                values.len(),
+                limits::MAX_EXPORT_VALUES
+            ),
+        });
+    }
     Ok(values)
+}
+
+/// Values as a flag takes them, comma separated.
+fn joined(values: &[f64]) -> String {
+    values.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(",")
 }
 
 /// Warnings for requests outside the fitted range.

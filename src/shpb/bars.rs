@@ -153,15 +153,43 @@ impl IncidentWave {
     pub fn duration(&self) -> f64 {
         match self {
             IncidentWave::Striker { duration, ratio, rise_time, .. } => {
-                let steps = if *ratio > 0.0 {
-                    (STAIRCASE_END.ln() / ratio.ln()).ceil().max(1.0)
-                } else {
-                    1.0
-                };
-                steps * duration + rise_time
+                staircase_steps(*ratio) * duration + rise_time
             }
             IncidentWave::Measured { time, .. } => time.last().copied().unwrap_or(0.0),
         }
+    }
+
+    /// What [`IncidentWave::duration`] is made of, in words with its numbers: one step of
+    /// 2 L / c_s plus the rise time for a striker no stiffer than the bars; a staircase of such
+    /// steps for a heavier one; a measured pulse's last sample.
+    pub fn duration_explained(&self) -> String {
+        let number = crate::limits::approx;
+        match self {
+            IncidentWave::Striker { duration, ratio, rise_time, .. } if *ratio > 0.0 => format!(
+                "a staircase of {} steps of 2 L / c_s = {} s, each {} times the strain of the last, counted until one falls below {} % of the first (the striker's impedance exceeds the bars'), plus the rise time {} s",
+                staircase_steps(*ratio),
+                number(*duration),
+                number(*ratio),
+                100.0 * STAIRCASE_END,
+                number(*rise_time)
+            ),
+            IncidentWave::Striker { duration, rise_time, .. } => format!(
+                "one step of 2 L / c_s = {} s plus the rise time {} s",
+                number(*duration),
+                number(*rise_time)
+            ),
+            IncidentWave::Measured { .. } => "the last sample time of the measured pulse".into(),
+        }
+    }
+}
+
+/// The steps of a striker's staircase of step ratio `ratio` until one falls below
+/// [`STAIRCASE_END`] of the first (1 without a staircase).
+fn staircase_steps(ratio: f64) -> f64 {
+    if ratio > 0.0 {
+        (STAIRCASE_END.ln() / ratio.ln()).ceil().max(1.0)
+    } else {
+        1.0
     }
 }
 

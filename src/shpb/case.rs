@@ -426,7 +426,7 @@ where
         Format::Yaml => {
             match serde_saphyr::with_deserializer_from_str(text, |d| seed.deserialize(d)) {
                 Ok(v) => return Ok(v),
-                Err(e) => e.to_string().trim_start_matches("error: ").to_string(),
+                Err(e) => limits::shorten_words(e.to_string().trim_start_matches("error: ")),
             }
         }
     };
@@ -435,7 +435,7 @@ where
 
 /// A one-line TOML error message that leads with `line L, column C`.
 fn toml_message(e: &toml::de::Error, text: &str) -> String {
-    let msg = e.message().trim().to_string();
+    let msg = limits::shorten_words(e.message().trim());
     match e.span() {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];
@@ -617,11 +617,13 @@ impl Case {
         check("specimen.diameter", d, d <= bar, &fits)?;
         let c0 = rig.wave_speed();
         if self.loading.incident_pulse.is_none() {
-            let pulse = crate::shpb::bars::IncidentWave::striker(&rig).duration();
+            let wave = crate::shpb::bars::IncidentWave::striker(&rig);
+            let pulse = wave.duration();
             let round_trip = 2.0 * self.gauges.incident_distance / c0;
             let allowed = format!(
-                "gives an incident pulse of {} s (2 L / c of the striker plus the rise time), which must be shorter than the round trip 2 d_I / c0 = {} s of gauges.incident_distance, or the pulse overlaps its reflection at the gauge",
+                "gives an incident pulse of {} s ({}), which must be shorter than the round trip 2 d_I / c0 = {} s of gauges.incident_distance, or the pulse overlaps its reflection at the gauge",
                 limits::approx(pulse),
+                wave.duration_explained(),
                 limits::approx(round_trip)
             );
             check("striker.length", self.striker.length, pulse < round_trip, &allowed)?;

@@ -193,7 +193,8 @@ impl Default for Gauges {
 pub struct Striker {
     /// Impact velocity, m/s, in (0, 100] (a steel bar yields near 50 m/s).
     pub velocity: f64,
-    /// Length, m, > 0 (the pulse lasts 2 L / c_striker).
+    /// Length, m, > 0 (a step of the pulse lasts 2 L / c_striker; a striker of higher
+    /// impedance than the bars makes a staircase of such steps).
     pub length: f64,
     /// Rise time of the pulse, s, in [0, 2 L / c_striker] (default 10 µs: a sharp front makes
     /// the Savitzky–Golay filter of `analyze` ring ahead of the pulse).

@@ -63,6 +63,25 @@ fn is_finished(dir: &Path) -> bool {
     matches!(record.state(), CaseState::Finished(_))
 }
 
+/// Create the folder `dir` and its parents; a file in the way (at `dir` or a parent) is named
+/// in the error, not only the folder.
+fn create_folder(dir: &Path) -> Result<(), StudyError> {
+    std::fs::create_dir_all(dir).map_err(|e| match crate::output::file_in_the_way(dir) {
+        Some(file) => StudyError::Output {
+            path: file.to_path_buf(),
+            message: if file == dir {
+                "is a file where a results folder goes; move or remove it".into()
+            } else {
+                format!(
+                    "is a file in the way of the results folder {}; move or remove it",
+                    dir.display()
+                )
+            },
+        },
+        None => StudyError::Output { path: dir.to_path_buf(), message: e.to_string() },
+    })
+}
+
 /// Run every unfinished case of `cases` (the expansion of `spec`) into `out_dir/cases/<id>/`,
 /// then rebuild the tables, the comparison plots and the report from the case folders.
 pub fn run_study(
@@ -76,7 +95,7 @@ pub fn run_study(
         path: out_dir.to_path_buf(),
         message: e.to_string(),
     };
-    std::fs::create_dir_all(out_dir).map_err(out_err)?;
+    create_folder(out_dir)?;
     let also: Vec<&str> = STUDY_PLOTS.iter().copied().chain([REPORT_FILE]).collect();
     remove_tables(out_dir, &also).map_err(out_err)?;
     let report = run_cases(cases, out_dir, runner, opts)?;
@@ -99,7 +118,7 @@ pub fn run_cases(
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    std::fs::create_dir_all(out_dir.join("cases")).map_err(|e| out_err(out_dir, &e))?;
+    create_folder(&out_dir.join("cases"))?;
     let pending: Vec<&StudyCase> =
         cases.iter().filter(|c| opts.force || !is_finished(&case_dir(out_dir, c))).collect();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -197,10 +216,10 @@ fn run_case(
 ) -> Result<(), StudyError> {
     let io =
         |e: std::io::Error| StudyError::Output { path: dir.to_path_buf(), message: e.to_string() };
-    if dir.exists() {
+    if dir.is_dir() {
         std::fs::remove_dir_all(dir).map_err(io)?;
     }
-    std::fs::create_dir_all(dir).map_err(io)?;
+    create_folder(dir)?;
     let case_toml = toml::to_string(&c.case).unwrap_or_default();
     atomic_write(&dir.join("case.toml"), case_toml.as_bytes()).map_err(io)?;
     let bar = bars.start(c);
