@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use shpb_study::calibrate::curve::fit_warnings;
 use shpb_study::calibrate::equilibrium::EQUILIBRIUM_TOLERANCE;
 use shpb_study::calibrate::{
     calibrate_observed, Bound, CalibrateError, Curve, CurveKind, FitOptions, FitResult, FitStart,
@@ -371,6 +372,10 @@ fn load(args: &Args) -> CliResult<(Vec<Curve>, FitOptions)> {
     }
     for curve in &curves {
         curve.loading(&base).map_err(|e| bad(format!("{}: {e}", args.curves.join(", "))))?;
+    }
+    let tests: Vec<_> = curves.iter().map(|c| c.test_conditions(&c.label(), &base)).collect();
+    for warning in fit_warnings(&tests, &base) {
+        eprintln!("warning: {warning}");
     }
     Ok((curves, FitOptions { fit, base, starts: args.starts, ..FitOptions::default() }))
 }

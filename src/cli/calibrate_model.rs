@@ -5,11 +5,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use shpb_study::calibrate::curve::{fit_warnings, TestConditions};
 use shpb_study::calibrate::model_fit::executor::Executor;
 use shpb_study::calibrate::model_fit::fd::Scheme;
 use shpb_study::calibrate::model_fit::params::ModelParam;
 use shpb_study::calibrate::model_fit::solve::Method;
-use shpb_study::calibrate::model_fit::spec::CampaignSpec;
+use shpb_study::calibrate::model_fit::spec::{target_section, CampaignSpec};
 use shpb_study::calibrate::model_fit::target::{Align, Signal, Target, Window};
 use shpb_study::calibrate::model_fit::{check_signals, fit_campaign_on, one_shot, FitProgress};
 use shpb_study::calibrate::{
@@ -90,6 +91,7 @@ pub fn run(case_path: &Path, common: &Common, args: &ModelArgs) -> CliResult {
 pub fn run_campaign(path: &Path, fit: Option<&str>, output: &Path, args: &ModelArgs) -> CliResult {
     let executor = executor(args, path)?;
     let spec = CampaignSpec::read(path, fit).map_err(bad)?;
+    spec.campaign.warnings().iter().for_each(|w| eprintln!("warning: {w}"));
     let options = spec.options(options(args, None)?);
     let source = path.display().to_string();
     execute(output, &source, Layout::Campaign, |evals, observe| {
@@ -194,9 +196,16 @@ fn load(
     check_signals(&case, signals.as_deref().unwrap_or_default()).map_err(bad)?;
     let name = common.target.display();
     let table = read_table(common.target)?;
-    let target =
-        Target::from_table(&table, signals.as_deref()).map_err(|e| bad(format!("{name}: {e}")))?;
+    let target = Target::from_table(&table, signals.as_deref())
+        .and_then(|t| t.check_units(&case, target_section(&case)?).map(|()| t))
+        .map_err(|e| bad(format!("{name}: {e}")))?;
     let start = start(&case, &fit, common, args)?;
+    let test = TestConditions {
+        name: format!("the case `{}`", case.name),
+        strain_rate: None,
+        temperature: case.material.initial_temperature,
+    };
+    fit_warnings(&[test], &case.material).iter().for_each(|w| eprintln!("warning: {w}"));
     let options = ModelFitOptions { start, ..options(args, Some(fit))? };
     Ok((case, target, options))
 }

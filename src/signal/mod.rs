@@ -239,33 +239,48 @@ impl GaugeSignals {
         })
     }
 
-    /// Refuse a strain (after scaling by `scale`) beyond [`limits::MAX_GAUGE_STRAIN`]: an
-    /// elastic bar never gets there, so the column is in other units.
+    /// Refuse a strain (after scaling by `scale`) beyond [`limits::MAX_GAUGE_STRAIN`]
+    /// ([`check_gauge_strain`]).
     fn check_magnitude(&self, scale: f64, volts: bool) -> Result<(), SignalError> {
-        let limit = limits::MAX_GAUGE_STRAIN;
         for (column, values) in [("incident", &self.incident), ("transmitted", &self.transmitted)] {
-            if let Some(i) =
-                values.iter().position(|v| (v * scale).is_nan() || (v * scale).abs() > limit)
-            {
-                let hint = if volts {
-                    "check gauges.gauge_factor, gauges.excitation and gauges.bridge (the columns are read as bridge volts)"
-                } else if (values[i] * 1e-6).abs() <= limit {
-                    "microstrain? divide the column by 1e6 (the columns are strains, tension positive)"
-                } else {
-                    "volts? give gauges.gauge_factor and gauges.excitation in the setup (the columns are read as strains)"
-                };
-                return Err(SignalError::ImplausibleStrain {
-                    column,
-                    row: i + 1,
-                    time: self.time.get(i).copied().unwrap_or(f64::NAN),
-                    value: values[i] * scale,
-                    limit,
-                    hint,
-                });
-            }
+            check_gauge_strain(column, &self.time, values, scale, volts)?;
         }
         Ok(())
     }
+}
+
+/// Refuse a gauge record `values` of `column` at times `time` (s) whose strain (the values
+/// times `scale`, the strain per volt for bridge volts, else 1) exceeds
+/// [`limits::MAX_GAUGE_STRAIN`] in magnitude: an elastic bar never gets there, so the column is
+/// in other units (microstrain, volts without a gauge factor); the error names the row and
+/// the likely mistake. The check of `analyze` and of a model fit's gauge targets.
+pub fn check_gauge_strain(
+    column: &'static str,
+    time: &[f64],
+    values: &[f64],
+    scale: f64,
+    volts: bool,
+) -> Result<(), SignalError> {
+    let limit = limits::MAX_GAUGE_STRAIN;
+    let Some(i) = values.iter().position(|v| (v * scale).is_nan() || (v * scale).abs() > limit)
+    else {
+        return Ok(());
+    };
+    let hint = if volts {
+        "check gauges.gauge_factor, gauges.excitation and gauges.bridge (the columns are read as bridge volts)"
+    } else if (values[i] * 1e-6).abs() <= limit {
+        "microstrain? divide the column by 1e6 (the columns are strains, tension positive)"
+    } else {
+        "volts? give gauges.gauge_factor and gauges.excitation in the setup (the columns are read as strains)"
+    };
+    Err(SignalError::ImplausibleStrain {
+        column,
+        row: i + 1,
+        time: time.get(i).copied().unwrap_or(f64::NAN),
+        value: values[i] * scale,
+        limit,
+        hint,
+    })
 }
 
 /// Analyse raw gauge records (strains, or bridge voltages if the setup has a gauge factor).

@@ -7,6 +7,7 @@
 //! records' noise in units of itself, so the objective `½ mean(r²)` is near ½ and every record
 //! weighs by how well it was measured.
 
+use crate::calibrate::curve::{fit_warnings, TestConditions};
 use crate::calibrate::objective::curve_stress;
 use crate::calibrate::Curve;
 use crate::material::MaterialParams;
@@ -58,6 +59,24 @@ pub struct Campaign {
     pub shots: Vec<Shot>,
     /// The homogeneous tests.
     pub curves: Vec<CurveTest>,
+}
+
+impl Campaign {
+    /// The [`fit_warnings`] of its shots (their cases' initial temperatures) and curves, over
+    /// the first shot's material (the law every record is fitted with).
+    pub fn warnings(&self) -> Vec<String> {
+        let Some(base) = self.shots.first().map(|s| &s.case.material) else { return Vec::new() };
+        let shots = self.shots.iter().map(|s| TestConditions {
+            name: format!("shot `{}`", s.name),
+            strain_rate: None,
+            temperature: s.case.material.initial_temperature,
+        });
+        let curves = self
+            .curves
+            .iter()
+            .map(|c| c.curve.test_conditions(&format!("curve `{}`", c.name), base));
+        fit_warnings(&shots.chain(curves).collect::<Vec<_>>(), base)
+    }
 }
 
 /// A record's noise level, in its unit, and where it came from.

@@ -123,6 +123,12 @@ impl CampaignSpec {
         if file.shot.len() > MAX_RECORDS || file.curve.len() > MAX_RECORDS {
             return Err(bad(path, format!("at most {MAX_RECORDS} shots and {MAX_RECORDS} curves")));
         }
+        if file.fit.parameters.as_ref().is_some_and(Vec::is_empty) && fit.is_none() {
+            return Err(bad(
+                path,
+                "[fit] parameters = []: list at least one parameter to fit".into(),
+            ));
+        }
         let parameters = match fit.or(file.fit.parameters.as_ref().map(|p| p.join(",")).as_deref())
         {
             Some(list) => ModelParam::parse_list(list).map_err(|e| bad(path, e.to_string()))?,
@@ -184,6 +190,7 @@ fn shot(
     let table =
         read_table(&target_path).map_err(|e| bad(path, format!("{}: {e}", at("target"))))?;
     let target = Target::from_table(&table, signals)
+        .and_then(|t| t.check_units(&case, target_section(&case)?).map(|()| t))
         .map_err(|e| bad(path, format!("{}: {}: {e}", at("target"), target_path.display())))?;
     let window = s
         .window
@@ -200,6 +207,14 @@ fn shot(
     let name = s.name.clone().unwrap_or_else(|| stem(&s.case));
     check_name(path, &at("name"), &name)?;
     Ok(Shot { name, case, target, window, align, weight, time_offset: s.time_offset, noise })
+}
+
+/// The initial section A0 (m²) of `case`'s specimen as a run builds it, for
+/// [`Target::check_units`].
+pub fn target_section(case: &Case) -> Result<f64, ModelFitError> {
+    crate::shpb::analysis::initial_section(case)
+        .map(|(area0, _)| area0)
+        .map_err(|e| ModelFitError::Target(format!("the case's specimen: {e}")))
 }
 
 /// `[[curve]]` number `k` (0-based).
@@ -308,5 +323,5 @@ fn stem(p: &Path) -> String {
 
 /// Bad input naming the campaign file.
 fn bad(path: &Path, message: String) -> ModelFitError {
-    ModelFitError::BadOption(format!("{}: {message}", path.display()))
+    ModelFitError::BadOption(format!("{}: {}", path.display(), limits::shorten_words(&message)))
 }

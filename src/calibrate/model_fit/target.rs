@@ -14,11 +14,18 @@
 //! different size weigh alike. The shift is 0, or with `--align onset` the difference of the
 //! onsets ([`onset`]) of the first signal in target and run.
 
+use crate::limits;
 use crate::shpb::run::SIGNALS_FILE;
 use crate::shpb::summary::HISTORY_FILE;
-use crate::signal::Table;
+use crate::shpb::Case;
+use crate::signal::{check_gauge_strain, Table};
 
 use super::ModelFitError;
+
+/// The smallest peak of a force target over the case's yield force `yield_stress · A0`: a
+/// specimen that flows carries at least about its yield force (a start 10 × too strong still
+/// passes), and a column in kN under an N header reads 1000 × too small.
+pub const MIN_FORCE_OF_YIELD: f64 = 0.01;
 
 /// Fraction of its peak |value| at which a signal's onset is taken (see [`onset`]).
 pub const ONSET_FRACTION: f64 = 0.05;
@@ -162,6 +169,38 @@ impl Target {
             .map(|s| Ok((s, table.column(s.column())?.to_vec())))
             .collect::<Result<Vec<_>, ModelFitError>>()?;
         Ok(Self { time, signals })
+    }
+
+    /// Refuse a target in other units than the model's: a gauge record beyond an elastic
+    /// bar's strain (microstrain, volts; the check of `analyze`, [`check_gauge_strain`], in
+    /// bridge volts when `case`'s gauges have a gauge factor) and a force whose peak stays
+    /// below [`MIN_FORCE_OF_YIELD`] of `case`'s yield force on the initial section `area0`
+    /// (m², as a run builds the specimen: kN under an N header).
+    pub fn check_units(&self, case: &Case, area0: f64) -> Result<(), ModelFitError> {
+        let refused = |e: crate::signal::SignalError| ModelFitError::Target(e.to_string());
+        let per_volt = case.rig().strain_per_volt().map_err(refused)?;
+        let yield_force = case.material.yield_stress * area0;
+        for (signal, values) in &self.signals {
+            if signal.is_gauge() {
+                let scale = per_volt.unwrap_or(1.0);
+                check_gauge_strain(signal.column(), &self.time, values, scale, per_volt.is_some())
+                    .map_err(refused)?;
+                continue;
+            }
+            let peak = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            if peak > 0.0 && peak < MIN_FORCE_OF_YIELD * yield_force {
+                return Err(ModelFitError::Target(format!(
+                    "column `{}` peaks at {} N, below {} % of the case's yield force {} N (material.yield_stress = {} Pa on the specimen's {} m² section): kN under an N header? multiply the column by 1e3",
+                    signal.column(),
+                    limits::approx(peak),
+                    100.0 * MIN_FORCE_OF_YIELD,
+                    limits::approx(yield_force),
+                    limits::approx(case.material.yield_stress),
+                    limits::approx(area0)
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The fitted signals, in order.
