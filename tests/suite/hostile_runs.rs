@@ -1,7 +1,8 @@
 //! Hostile runs: a refused run over a finished one leaves it in place; a case folder whose
 //! gauge records are truncated does not count as finished; curves too short to fit are named;
-//! and the hostile corpus in tests/hostile/ (case files with the substrings their refusal must
-//! contain) is replayed: every entry exits 2 in seconds, without a panic.
+//! and the hostile corpus in tests/hostile/ (case, campaign and material files with the command
+//! they are given and the substrings their refusal must contain) is replayed: every entry exits
+//! 2 in seconds, without a panic and without echoing its input in full.
 
 use super::common::shpb_study;
 use shpb_study::shpb::summary::{RunStatus, VirtualShpbSummary, SUMMARY_FILE};
@@ -168,6 +169,24 @@ fn expectations(text: &str) -> Vec<String> {
     text.lines().filter_map(|l| l.strip_prefix("# expect: ")).map(str::to_string).collect()
 }
 
+/// The command line of a corpus entry: its `# args: …` line, default `run {case} -o {out}`,
+/// with `{case}` the entry, `{out}` a fresh folder and `data/…` a file of the corpus.
+fn entry_args(text: &str, entry: &Path, out: &Path, corpus: &Path) -> Vec<String> {
+    let line = text.lines().find_map(|l| l.strip_prefix("# args: "));
+    line.unwrap_or("run {case} -o {out}")
+        .split_whitespace()
+        .map(|word| match word.strip_prefix("{out}") {
+            Some(rest) => format!("{}{rest}", out.display()),
+            None if word == "{case}" => entry.display().to_string(),
+            None if word.starts_with("data/") => corpus.join(word).display().to_string(),
+            None => word.to_string(),
+        })
+        .collect()
+}
+
+/// Longest message a refused corpus entry may print (no input echoed in full).
+const MAX_MESSAGE: usize = 4000;
+
 #[test]
 fn the_hostile_corpus_is_refused_with_its_reasons() {
     let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/hostile");
@@ -185,13 +204,14 @@ fn the_hostile_corpus_is_refused_with_its_reasons() {
         let expect = expectations(&text);
         let name = entry.file_name().unwrap().to_string_lossy().into_owned();
         let out = dir.join(&name);
+        let args = entry_args(&text, entry, &out, &corpus);
         let clock = Instant::now();
-        let (code, output) =
-            shpb_study(&["run", entry.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let (code, output) = shpb_study(&args.iter().map(String::as_str).collect::<Vec<_>>());
         let took = clock.elapsed();
         let missing: Vec<&String> =
             expect.iter().filter(|e| !output.contains(e.as_str())).collect();
-        if code != 2 || !missing.is_empty() || expect.is_empty() || took > TIMEOUT {
+        let long = output.len() > MAX_MESSAGE;
+        if code != 2 || !missing.is_empty() || expect.is_empty() || took > TIMEOUT || long {
             failures
                 .push(format!("{name}: exit {code} in {took:?}, missing {missing:?}:\n{output}"));
         }
@@ -250,5 +270,93 @@ fn a_30_kb_value_is_not_echoed_in_full() {
     let (code, text) = shpb_study(&["run", case.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(code, 2, "{text}");
     assert!(text.len() < 1_000 && text.contains("line 3") && text.contains("bytes)"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_run_that_fails_after_its_checks_keeps_the_finished_one_and_files_its_own_aside() {
+    use shpb_study::shpb::run::FAILED_RUN_DIR;
+    let dir = scratch("failed");
+    let (case, out) = (dir.join("case.toml"), dir.join("out"));
+    let run = || shpb_study(&["run", case.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    std::fs::write(&case, small_case(&[])).unwrap();
+    let (code, text) = run();
+    assert_eq!(code, 0, "{text}");
+    let kept: Vec<(&str, Vec<u8>)> = ["summary.json", "history.csv", "forces.png"]
+        .into_iter()
+        .map(|name| (name, bytes(&out.join(name))))
+        .collect();
+    // 10 km/s passes every check (the velocity range ends there) and goes unstable within
+    // 0.1 µs: a platen penetrates the specimen beyond its bound.
+    std::fs::write(&case, small_case(&[("loading", "velocity = 1e4")])).unwrap();
+    let (code, text) = run();
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("unstable"), "{text}");
+    for (name, before) in &kept {
+        assert!(bytes(&out.join(name)) == *before, "{name} changed");
+    }
+    assert_eq!(RunSummary::read(&out).expect("the finished summary").status, RunStatus::Ok);
+    let failed = RunSummary::read(&out.join(FAILED_RUN_DIR)).expect("the failed run's summary");
+    assert_eq!(failed.status, RunStatus::Failed);
+    assert!(
+        failed.error.as_deref().is_some_and(|e| e.contains("penetration")),
+        "{:?}",
+        failed.error
+    );
+    assert!(!out.join(".run-in-progress").exists(), "staging folder left");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_file_in_the_way_of_a_results_folder_is_named() {
+    let dir = scratch("in_the_way");
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        "name = \"way\"\n[base]\nname = \"way\"\nspecimen = { mesh = \"B0\" }\n\
+         grid = { preset = \"G1\" }\nloading = { end_time = 1e-7 }\n\
+         [sweep]\n\"contact.friction\" = [0.1]\n",
+    )
+    .unwrap();
+    let out = dir.join("results");
+    std::fs::create_dir_all(&out).unwrap();
+    let cases = out.join("cases");
+    std::fs::write(&cases, "not a folder").unwrap();
+    let (code, text) = shpb_study(&["sweep", study.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_ne!(code, 0, "{text}");
+    assert!(text.contains(&format!("{}: is a file", cases.display())), "{text}");
+    // Below a file: the file is named, not only the folder asked for.
+    let below = dir.join("plain").join("sub");
+    std::fs::write(dir.join("plain"), "a file").unwrap();
+    let (code, text) =
+        shpb_study(&["sweep", study.to_str().unwrap(), "-o", below.to_str().unwrap()]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains(&format!("the file {} is in the way", dir.join("plain").display())));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fits_warn_about_rates_without_a_rate_law_and_temperatures_in_celsius() {
+    let dir = scratch("warn");
+    let mut curve = String::from("strain,stress_MPa\n");
+    for k in 1..=20 {
+        let strain = 0.01 * k as f64;
+        curve += &format!("{strain},{}\n", 600.0 + 800.0 * strain);
+    }
+    let path = dir.join("curve.csv");
+    std::fs::write(&path, curve).unwrap();
+    let (slow, fast) = (format!("{}@1e-3", path.display()), format!("{}@1e3@25", path.display()));
+    let out = dir.join("fit");
+    let args = ["calibrate", &slow, &fast, "--fit", "y0", "-o", out.to_str().unwrap()];
+    let (code, text) = shpb_study(&args);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("warning: the tests span strain rates from 0.001 1/s to 1 000 1/s"));
+    assert!(text.contains("no rate law"), "{text}");
+    assert!(text.contains("starts at 25 K") && text.contains("°C written as K"), "{text}");
+    // One curve at the base's own temperature: nothing to warn about.
+    let one = ["calibrate", &slow, "--fit", "y0", "-o", out.to_str().unwrap()];
+    let (code, text) = shpb_study(&one);
+    assert_eq!(code, 0, "{text}");
+    assert!(!text.contains("warning"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
