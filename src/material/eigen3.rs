@@ -68,6 +68,16 @@ pub fn symmetric_eigen3_from(a: &Matrix3<f64>, v0: &Matrix3<f64>) -> (Vector3<f6
     (Vector3::new(m[0][0], m[1][1], m[2][2]), v)
 }
 
+/// The symmetric matrix `V diag(d) Vᵀ` of orthonormal eigenvectors `v` (columns) and
+/// eigenvalues `d`: its upper triangle `Σ_k v_ik d_k v_jk`, mirrored (27 products where two
+/// general 3×3 products take 54).
+pub fn spectral(v: &Matrix3<f64>, d: &[f64; 3]) -> Matrix3<f64> {
+    let vd = Matrix3::from_fn(|i, k| v[(i, k)] * d[k]);
+    super::symmetric_from_upper(|i, j| {
+        vd[(i, 0)] * v[(j, 0)] + vd[(i, 1)] * v[(j, 1)] + vd[(i, 2)] * v[(j, 2)]
+    })
+}
+
 /// One Jacobi rotation in the (P, Q) plane that zeroes `m[P][Q]` (R is the third index):
 /// `m ← Jᵀ m J`, `V ← V J`. The indices are constants, so that the matrices stay in registers.
 #[inline]
@@ -153,6 +163,18 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn spectral_is_the_symmetric_product_of_the_decomposition() {
+        for lambda in [[1.3, 0.7, 0.2], [1.0, 1.0, 0.5], [-2e9, 3e8, 1.5e9]] {
+            let (a, r) = rotated(lambda, Vector3::new(1.0, -2.0, 0.4), 0.9);
+            let s = spectral(&r, &lambda);
+            // Against nalgebra's general products: round-off (the same operations in numpy
+            // differ by 9e-17 relative), and exactly symmetric.
+            assert!((s - a).norm() <= 1e-15 * a.norm(), "{lambda:?}: {}", (s - a).norm());
+            assert_eq!(s, s.transpose());
         }
     }
 

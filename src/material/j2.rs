@@ -1,12 +1,13 @@
 //! Finite-strain J2 plasticity (Eq. 9–13) as a 3D [`Material`]: spectral decomposition of the
 //! trial elastic left Cauchy–Green tensor and the principal-space return of [`PrincipalLaw`].
 
-use super::eigen3::{symmetric_eigen3, symmetric_eigen3_from};
+use super::eigen3::{spectral, symmetric_eigen3, symmetric_eigen3_from};
+use super::principal::ln_near;
 use super::{
     von_mises_flow, ElasticLaw, History, Material, MaterialError, NeoHooke, PointState,
     PrincipalLaw, StepStart,
 };
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Matrix3;
 
 /// Finite J2 plasticity with the multiplicative split `F = F_e F_p`, an elastic law of
 /// [`ElasticLaw`] (Neo-Hooke of Eq. 12 by default), the von Mises yield function (Eq. 9), the
@@ -70,18 +71,18 @@ impl Material for J2Plasticity {
         if !(bv.min() > 0.0 && bv.max().is_finite()) {
             return Err(MaterialError::Inadmissible { det: bv.product() });
         }
-        let eps_trial = [0.5 * bv[0].ln(), 0.5 * bv[1].ln(), 0.5 * bv[2].ln()];
+        let eps_trial = [0.5 * ln_near(bv[0]), 0.5 * ln_near(bv[1]), 0.5 * ln_near(bv[2])];
         let b_trial_principal: [f64; 3] = bv.into();
         let trial = self.law.elasticity.principal_stress_stretched(&eps_trial, &b_trial_principal);
         let out = self.law.update_softened(&eps_trial, trial, start, dt, at, None)?;
-        state.be = v * Matrix3::from_diagonal(&Vector3::from(out.stretches)) * v.transpose();
+        state.be = spectral(&v, &out.stretches);
         state.frame = v;
         state.alpha = out.alpha;
         state.temperature = out.temperature;
         state.plastic_work += out.delta_alpha * von_mises_flow(&out.tau).0;
         // The warm start of the next step's return (only a rate factor needs one).
         state.plastic_rate = if self.law.rate.is_some() { out.delta_alpha / dt } else { 0.0 };
-        Ok(v * Matrix3::from_diagonal(&Vector3::from(out.tau)) * v.transpose())
+        Ok(spectral(&v, &out.tau))
     }
 
     fn initial_state(&self) -> PointState {
@@ -116,6 +117,7 @@ impl Material for J2Plasticity {
 mod tests {
     use super::*;
     use crate::material::{ElasticLaw, MaterialParams};
+    use nalgebra::Vector3;
 
     fn law(elastic_law: ElasticLaw) -> J2Plasticity {
         let p = MaterialParams { elastic_law, ..MaterialParams::default() };

@@ -166,8 +166,9 @@ pub trait Material: Send + Sync {
     fn stored_energy(&self, state: &PointState) -> f64;
 }
 
-/// The trial elastic left Cauchy–Green tensor `ΔF b_e ΔFᵀ` (symmetrised), or an error for an
-/// inverting or non-finite increment.
+/// The trial elastic left Cauchy–Green tensor `ΔF b_e ΔFᵀ`, or an error for an inverting or
+/// non-finite increment. Only its upper triangle is computed (`w = ΔF b_e`, then
+/// `b_ij = Σ_k w_ik ΔF_jk` for `i ≤ j`) and mirrored, so it is exactly symmetric.
 pub(crate) fn trial_be(
     delta_f: &Matrix3<f64>,
     be: &Matrix3<f64>,
@@ -176,6 +177,39 @@ pub(crate) fn trial_be(
     if !(det > 0.0 && det.is_finite()) {
         return Err(MaterialError::Inadmissible { det });
     }
-    let b = delta_f * be * delta_f.transpose();
-    Ok((b + b.transpose()) * 0.5)
+    let w = delta_f * be;
+    let entry = |i: usize, j: usize| {
+        w[(i, 0)] * delta_f[(j, 0)] + w[(i, 1)] * delta_f[(j, 1)] + w[(i, 2)] * delta_f[(j, 2)]
+    };
+    Ok(symmetric_from_upper(entry))
+}
+
+/// The symmetric matrix whose upper-triangle entry `(i, j)`, `i ≤ j`, is `entry(i, j)`.
+#[inline(always)]
+pub(crate) fn symmetric_from_upper(entry: impl Fn(usize, usize) -> f64) -> Matrix3<f64> {
+    let (a01, a02, a12) = (entry(0, 1), entry(0, 2), entry(1, 2));
+    Matrix3::new(entry(0, 0), a01, a02, a01, entry(1, 1), a12, a02, a12, entry(2, 2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trial_be_is_the_symmetric_push_forward() {
+        let df = Matrix3::new(1.01, 2e-3, -1e-3, -4e-3, 0.98, 5e-3, 1e-3, 3e-3, 1.002);
+        let rot = nalgebra::Rotation3::from_euler_angles(0.4, -0.2, 1.1).into_inner();
+        let be = rot
+            * Matrix3::from_diagonal(&nalgebra::Vector3::new(0.97, 1.01, 1.03))
+            * rot.transpose();
+        let be = (be + be.transpose()) * 0.5;
+        let b = trial_be(&df, &be).expect("admissible");
+        // Against nalgebra's ΔF b_e ΔFᵀ: round-off (the same operations in numpy differ by
+        // 2e-18 relative; bound: 4 ulp of the entries), and exactly symmetric.
+        let want = df * be * df.transpose();
+        assert!((b - want).norm() <= 4.0 * f64::EPSILON * want.norm(), "{}", (b - want).norm());
+        assert_eq!(b, b.transpose());
+        let flip = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, 1.0, 1.0));
+        assert!(matches!(trial_be(&flip, &be), Err(MaterialError::Inadmissible { .. })));
+    }
 }

@@ -86,7 +86,8 @@ impl<T: DualNum<f64> + Copy> Elasticity<T> {
     /// the small difference by its series ([`exp_near`]): the local Newton's iterates differ
     /// from the trial state and from each other by a plastic increment.
     fn principal_stress_near(&self, eps: &[T; 3], near: &Stretched<T>) -> PrincipalStress<T> {
-        let b = [0, 1, 2].map(|i| near.stretches[i] * exp_near((eps[i] - near.eps[i]) * 2.0));
+        let b_i = |i: usize| near.stretches[i] * exp_near((eps[i] - near.eps[i]) * 2.0);
+        let b = [b_i(0), b_i(1), b_i(2)];
         self.principal_stress_stretched(eps, &b)
     }
 
@@ -450,7 +451,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             polish &= sys.norm >= RETURN_TOLERANCE;
             let residual = sys.norm;
             sys = self
-                .newton_step(sys, step)
+                .newton_step(&sys, step)
                 .ok_or(MaterialError::NoConvergence { iterations: iteration, residual })?;
         }
         Err(MaterialError::NoConvergence { iterations: RETURN_MAX_ITERATIONS, residual: sys.norm })
@@ -632,8 +633,8 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
 
     /// One Newton step `x ← x − J⁻¹R`, halving it while the residual norm grows (or `Δα < 0`);
     /// `None` if the Jacobian is singular or no halved step helps.
-    fn newton_step(&self, sys: LocalSystem<T>, step: &Step<T>) -> Option<LocalSystem<T>> {
-        let delta = solve4(self.jacobian(&sys, step), sys.residual)?;
+    fn newton_step(&self, sys: &LocalSystem<T>, step: &Step<T>) -> Option<LocalSystem<T>> {
+        let delta = solve4(self.jacobian(sys, step), sys.residual)?;
         let last =
             Stretched { eps: [sys.x[0], sys.x[1], sys.x[2]], stretches: sys.stress.stretches };
         let mut scale = 1.0;
@@ -733,6 +734,7 @@ const NEAR_EXP: f64 = 9.765625e-4;
 
 /// `exp(x)`: for `|x| ≤` [`NEAR_EXP`] its Taylor series through `x⁶` (the remainder below
 /// `x⁷/7! < 2e-25`, far under round-off) by Horner's rule, else `x.exp()`.
+#[inline(always)]
 fn exp_near<T: DualNum<f64> + Copy>(x: T) -> T {
     if x.re().abs() <= NEAR_EXP {
         let mut sum = T::from(1.0);
@@ -742,6 +744,25 @@ fn exp_near<T: DualNum<f64> + Copy>(x: T) -> T {
         return sum;
     }
     x.exp()
+}
+
+/// [`ln_near`] sums the series where `|x − 1|` is at most this (2⁻⁶), else calls `ln`: the
+/// principal values of the SHPB model's elastic `b_e` lie within 1 ± 0.012.
+const NEAR_LN: f64 = 0.015625;
+
+/// `ln(x)`: for `|x − 1| ≤` [`NEAR_LN`] the series `2 atanh z = 2 (z + z³/3 + … + z⁹/9)` of
+/// `z = (x − 1)/(x + 1)` (`|z| < 0.008`, the remainder `2 z¹¹/11 < 1e-23`, far under
+/// round-off; `x − 1` is exact there), else `x.ln()`.
+#[inline(always)]
+pub(crate) fn ln_near(x: f64) -> f64 {
+    let u = x - 1.0;
+    if u.abs() <= NEAR_LN {
+        let z = u / (x + 1.0);
+        let z2 = z * z;
+        let series = (((z2 * (1.0 / 9.0) + 1.0 / 7.0) * z2 + 1.0 / 5.0) * z2 + 1.0 / 3.0) * z2;
+        return 2.0 * z + 2.0 * z * series;
+    }
+    x.ln()
 }
 
 /// `m·D·m`: the stiffness of the principal stress along the flow direction `m` for the moduli
@@ -840,7 +861,25 @@ fn back_substitute<T: DualNum<f64> + Copy>(a: &[[T; 4]; 4], b: [T; 4]) -> [T; 4]
 /// The 4×4 solve and the series exponential against answers known independently.
 #[cfg(test)]
 mod tests {
-    use super::{eliminate_in_order, exp_near, solve4, NEAR_EXP};
+    use super::{eliminate_in_order, exp_near, ln_near, solve4, NEAR_EXP, NEAR_LN};
+
+    #[test]
+    fn ln_near_is_ln_to_round_off() {
+        // 20001 points across the series' range, its ends included: within round-off of ln,
+        // relative to the larger of |ln x| and ε (the same operations against Python's log:
+        // at most 1.7 ε).
+        let mut worst = 0.0_f64;
+        for k in -10000..=10000 {
+            let x = 1.0 + NEAR_LN * k as f64 / 10000.0;
+            let scale = x.ln().abs().max(f64::EPSILON);
+            worst = worst.max((ln_near(x) - x.ln()).abs() / scale);
+        }
+        assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
+        // Beyond it, ln itself.
+        for x in [0.5, 1.0 - 2.0 * NEAR_LN, 1.0 + 1.5 * NEAR_LN, 3.0, f64::NAN] {
+            assert!(ln_near(x).to_bits() == x.ln().to_bits(), "x = {x}");
+        }
+    }
 
     #[test]
     fn exp_near_is_exp_to_round_off() {

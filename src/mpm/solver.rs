@@ -322,7 +322,7 @@ impl Solver {
                     time,
                 })?;
                 *sigma = tau / j;
-                *pk = kirchhoff_to_v0_piola(&tau, f, dom.volume);
+                *pk = kirchhoff_to_v0_piola(&tau, f, j, dom.volume);
                 Ok(())
             })
     }
@@ -332,16 +332,41 @@ impl Solver {
         let p = &mut self.particles;
         for i in 0..p.len() {
             let def_grad = &p.def_grad[i];
-            let tau = p.stress[i] * def_grad.determinant();
-            p.stress_v0_piola[i] = kirchhoff_to_v0_piola(&tau, def_grad, p.domain[i].volume);
+            let j = def_grad.determinant();
+            let tau = p.stress[i] * j;
+            p.stress_v0_piola[i] = kirchhoff_to_v0_piola(&tau, def_grad, j, p.domain[i].volume);
         }
     }
 }
 
-/// `v0 P = v0 τ F⁻ᵀ`; a singular F gives NaN, which the next step reports.
-fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, v0: f64) -> Matrix3<f64> {
-    let f_inv_t = f.try_inverse().map_or(Matrix3::from_element(f64::NAN), |m| m.transpose());
-    tau * f_inv_t * v0
+/// `v0 P = v0 τ F⁻ᵀ = τ cof(F) v0 / J` with `J = det F` known; a singular F gives NaN, which
+/// the next step reports.
+fn kirchhoff_to_v0_piola(tau: &Matrix3<f64>, f: &Matrix3<f64>, j: f64, v0: f64) -> Matrix3<f64> {
+    if j == 0.0 {
+        return Matrix3::from_element(f64::NAN);
+    }
+    tau * cofactor(f) * (v0 / j)
+}
+
+/// The cofactor matrix `cof F = det(F) F⁻ᵀ` of a 3×3 matrix (its entry `(i, j)` is the
+/// signed minor of `F_ij`; the cyclic indices carry the sign).
+#[inline(always)]
+fn cofactor(f: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| {
+        let (i1, i2, j1, j2) = ((i + 1) % 3, (i + 2) % 3, (j + 1) % 3, (j + 2) % 3);
+        f[(i1, j1)] * f[(i2, j2)] - f[(i1, j2)] * f[(i2, j1)]
+    })
+}
+
+/// `F⁻¹ = cof(F)ᵀ / det F`, or NaN for a singular `F`.
+#[inline(always)]
+fn inverse(f: &Matrix3<f64>) -> Matrix3<f64> {
+    let cof = cofactor(f);
+    let det = f[(0, 0)] * cof[(0, 0)] + f[(0, 1)] * cof[(0, 1)] + f[(0, 2)] * cof[(0, 2)];
+    if det == 0.0 {
+        return Matrix3::from_element(f64::NAN);
+    }
+    cof.transpose() * det.recip()
 }
 
 /// Whether this processor has the instructions of x86-64-v3 (AVX2, FMA, BMI1/2, LZCNT, MOVBE:
@@ -453,7 +478,7 @@ fn gather_point(
     let f_new = *f + f_dot * dt;
     // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F, which the
     // stress update reports.
-    *df = f_new * f.try_inverse().unwrap_or(Matrix3::from_element(f64::NAN));
+    *df = f_new * inverse(f);
     *f = f_new;
 }
 
@@ -484,5 +509,29 @@ fn scatter_point(
             node.momentum += corner.momentum * s;
             node.force += corner.force * s;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cofactor_and_inverse_match_the_general_inverse() {
+        let f = Matrix3::new(1.1, 0.2, -0.05, -0.1, 0.9, 0.3, 0.02, -0.15, 1.2);
+        let general = f.try_inverse().expect("regular");
+        // Round-off against nalgebra's inverse (the same operations in numpy differ from
+        // numpy's inverse by 2e-16 relative).
+        assert!((inverse(&f) - general).norm() <= 2e-15 * general.norm());
+        let cof = cofactor(&f) / f.determinant();
+        assert!((cof - general.transpose()).norm() <= 2e-15 * general.norm());
+        let tau = Matrix3::new(3.0, 1.0, 0.5, 1.0, -2.0, 0.25, 0.5, 0.25, 1.0) * 1e8;
+        let pk = kirchhoff_to_v0_piola(&tau, &f, f.determinant(), 2e-9);
+        let want = tau * general.transpose() * 2e-9;
+        assert!((pk - want).norm() <= 2e-15 * want.norm());
+        // A singular F gives NaN (the next step reports it).
+        let singular = Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
+        assert!(inverse(&singular).iter().all(|v| v.is_nan()));
+        assert!(kirchhoff_to_v0_piola(&tau, &singular, 0.0, 1.0).iter().all(|v| v.is_nan()));
     }
 }
