@@ -19,7 +19,7 @@ use shpb_study::shpb::analysis::initial_section;
 use shpb_study::shpb::Case;
 use shpb_study::study::SolverRunner;
 
-use super::calibrate::{curve_of, read_table, Common};
+use super::calibrate_input::{curve_of, read_table, Common};
 use super::fit_outputs::{print_summary, verdict_text, write_all, Layout, OUTPUTS};
 use super::slurm::FitSlurmArgs;
 use super::{bad, failed, CliResult};

@@ -4,6 +4,7 @@
 mod analyze;
 mod bench;
 mod calibrate;
+mod calibrate_input;
 mod calibrate_model;
 mod curve;
 mod export;

@@ -13,6 +13,8 @@ pub mod run;
 pub mod summary;
 
 pub use case::Case;
-pub use model::{ModelError, ShpbModel, SpringWatch};
+pub use model::{ModelError, ShpbModel};
 pub use run::{run_case, Progress, SetupError};
-pub use summary::{ContactOnset, HistoryRow, RunStatus, RunSummary, SummaryError, HISTORY_COLUMNS};
+pub use summary::{
+    ContactOnset, HistoryRow, RunStatus, RunSummary, SpringWatch, SummaryError, HISTORY_COLUMNS,
+};

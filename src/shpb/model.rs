@@ -8,7 +8,7 @@
 
 use super::bars::{record_samples, record_span, BarLoading, IncidentWave};
 use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
-use super::summary::HistoryRow;
+use super::summary::{HistoryRow, SpringWatch};
 use crate::limits;
 use crate::mesh::{HexMesh, Symmetry};
 use crate::mpm::stability::{nodal_spring_step, with_grid};
@@ -187,19 +187,6 @@ pub struct ShpbModel {
 /// Steps between two checks of the contact springs' stable step during a run
 /// ([`ShpbModel::spring_step`]).
 pub const SPRING_CHECK_STEPS: usize = 10;
-
-/// The contact springs' stable step as the run went: every [`SPRING_CHECK_STEPS`] steps, the
-/// Gershgorin bound of the springs in contact then on the nodal masses then
-/// ([`Solver::spring_step_now`]) with the grid's term ([`with_grid`]); the lowest is kept.
-/// The automatic step is chosen on the springs of the start; a run whose step exceeds this
-/// one later (springs on lighter nodes, the rim folding onto a plane) is warned.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SpringWatch {
-    /// The lowest stable step found, s.
-    pub lowest_s: f64,
-    /// The simulated time it was found at, s.
-    pub at_s: f64,
-}
 
 /// Contact points within this fraction of the point size of a plane at the start are the ones
 /// in contact there (the specimen's end faces), whose springs the nodal bound counts.

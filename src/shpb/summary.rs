@@ -5,7 +5,6 @@
 
 use super::bars::BarFaces;
 use super::case::Case;
-use super::model::SpringWatch;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -346,4 +345,17 @@ impl RunSummary {
         let json = serde_json::to_vec_pretty(self).map_err(std::io::Error::other)?;
         crate::output::atomic_write(&dir.join(SUMMARY_FILE), &json)
     }
+}
+
+/// The contact springs' stable step as the run went: at every check of the model (every
+/// `SPRING_CHECK_STEPS` steps), the Gershgorin bound of the springs in contact then on the nodal
+/// masses then with the grid's term; the lowest is kept. The automatic step is chosen on the
+/// springs of the start; a run whose step exceeds this one later (springs on lighter nodes, the
+/// rim folding onto a plane) is warned.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpringWatch {
+    /// The lowest stable step found, s.
+    pub lowest_s: f64,
+    /// The simulated time it was found at, s.
+    pub at_s: f64,
 }
