@@ -174,7 +174,7 @@ fn time_to_solution(args: &BenchArgs, case: &Case, mesh: &HexMesh) -> CliResult 
     let auto_end = whole_run(auto_model, "dt = \"auto\"")?;
     let reference_end = whole_run(reference_model, &format!("reference dt = {dt:e} s"))?;
     let deviation = |f: fn(&HistoryRow) -> f64| f(&auto_end) / f(&reference_end) - 1.0;
-    let (d_i, d_a) = (deviation(|r| r.f_i_N), deviation(|r| r.f_a_N));
+    let (d_i, d_a) = (deviation(|r| r.f_i_n), deviation(|r| r.f_a_n));
     let pass = d_i.abs() <= SOLUTION_GATE && d_a.abs() <= SOLUTION_GATE;
     println!(
         "accuracy gate (final f_i and f_a within {} % of the reference): f_i {:+.3} %, f_a {:+.3} %: {}",
@@ -199,7 +199,7 @@ fn whole_run(mut model: ShpbModel, label: &str) -> Result<HistoryRow, super::Cli
     let end = model.record();
     println!(
         "{label}: {} steps of {:.4e} s in {wall:.2} s wall; final f_i {:.1} N, f_a {:.1} N",
-        model.n_steps, model.solver.dt, end.f_i_N, end.f_a_N
+        model.n_steps, model.solver.dt, end.f_i_n, end.f_a_n
     );
     print_phases(&model.solver.timers);
     Ok(end)

@@ -89,7 +89,7 @@ pub fn run(args: &RunArgs) -> CliResult {
     );
     println!(
         "final forces: f_i = {:.4e} N, f_t = {:.4e} N, f_a = {:.4e} N; height {:.4e} m, max radius {:.4e} m",
-        s.final_f_i_N, s.final_f_t_N, s.final_f_a_N, s.final_height_m, s.max_radius_m
+        s.final_f_i_n, s.final_f_t_n, s.final_f_a_n, s.final_height_m, s.max_radius_m
     );
     if let Some(w) = s.spring_step {
         println!(

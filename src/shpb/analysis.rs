@@ -60,7 +60,6 @@ pub fn initial_section(case: &Case) -> Result<(f64, f64), ModelError> {
 }
 
 /// The analysed curve against the homogeneous one over the plastic range.
-#[allow(non_snake_case)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comparison {
     /// True strain where the comparison starts.
@@ -70,9 +69,9 @@ pub struct Comparison {
     /// The analysed samples compared: true strain.
     pub strain_true: Vec<f64>,
     /// Their analysed true stress (1-wave, Eq. 8), Pa.
-    pub analysed_Pa: Vec<f64>,
+    pub analysed_pa: Vec<f64>,
     /// The homogeneous curve's true stress at their strain, Pa.
-    pub homogeneous_Pa: Vec<f64>,
+    pub homogeneous_pa: Vec<f64>,
     /// The homogeneous curve up to the largest analysed strain: (true strain, true stress Pa).
     pub curve: (Vec<f64>, Vec<f64>),
     /// Largest |σ_analysed / σ_homogeneous − 1|.
@@ -81,7 +80,7 @@ pub struct Comparison {
     /// stronger than it is).
     pub mean_rel: f64,
     /// Root mean square of σ_analysed − σ_homogeneous, Pa.
-    pub rms_Pa: f64,
+    pub rms_pa: f64,
     /// Mean |equilibrium ratio| 2 (F_front − F_back) / (F_front + F_back) over the range.
     pub equilibrium_mean_abs: f64,
     /// Mean engineering strain rate over the range, 1/s.
@@ -150,12 +149,12 @@ pub fn compare(
         to_strain: strain_true.last().copied().unwrap_or(from),
         max_rel: rel.iter().fold(0.0, |m: f64, r| m.max(r.abs())),
         mean_rel: rel.iter().sum::<f64>() / n,
-        rms_Pa: (squares / n).sqrt(),
+        rms_pa: (squares / n).sqrt(),
         equilibrium_mean_abs: ratios.iter().sum::<f64>() / ratios.len().max(1) as f64,
         mean_strain_rate,
         strain_true,
-        analysed_Pa: analysed,
-        homogeneous_Pa: homogeneous,
+        analysed_pa: analysed,
+        homogeneous_pa: homogeneous,
         curve,
     })
 }

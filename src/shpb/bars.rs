@@ -227,7 +227,6 @@ pub enum PulseError {
 
 /// The quantities at the two specimen faces at one instant; strains tension positive (as a
 /// gauge records them), velocities along −y (s_i towards the specimen, s_t away from it).
-#[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BarFaces {
     /// Incident wave ε_I at s_i, tension positive.
@@ -242,9 +241,9 @@ pub struct BarFaces {
     pub v_t_m_per_s: f64,
     /// Work done on the specimen through s_i so far, ∫ F_i v_i dt = the incident minus the
     /// reflected wave's energy, J.
-    pub bar_energy_in_J: f64,
+    pub bar_energy_in_j: f64,
     /// Energy carried off by the transmitted wave so far, ∫ F_t v_t dt, J.
-    pub bar_energy_out_J: f64,
+    pub bar_energy_out_j: f64,
 }
 
 /// The bars of a bar-loaded model: the rig, the incident wave, and the face history.
@@ -325,8 +324,8 @@ impl BarLoading {
             strain_transmitted: -e_t,
             v_i_m_per_s: v_i,
             v_t_m_per_s: v_t,
-            bar_energy_in_J: now.bar_energy_in_J + incident.force * v_i * dt,
-            bar_energy_out_J: now.bar_energy_out_J + transmitted.force * v_t * dt,
+            bar_energy_in_j: now.bar_energy_in_j + incident.force * v_i * dt,
+            bar_energy_out_j: now.bar_energy_out_j + transmitted.force * v_t * dt,
         };
     }
 

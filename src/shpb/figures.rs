@@ -90,9 +90,9 @@ impl Force {
     /// Its value at the end of a run, N.
     pub fn final_value(self, s: &super::RunSummary) -> f64 {
         match self {
-            Force::Incident => s.final_f_i_N,
-            Force::Transmission => s.final_f_t_N,
-            Force::Averaged => s.final_f_a_N,
+            Force::Incident => s.final_f_i_n,
+            Force::Transmission => s.final_f_t_n,
+            Force::Averaged => s.final_f_a_n,
         }
     }
 
@@ -107,17 +107,16 @@ impl Force {
 }
 
 /// A run's force history as columns (SI units), as history.csv holds it.
-#[allow(non_snake_case)]
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ForceHistory {
     /// Simulated time, s.
     pub time_s: Vec<f64>,
     /// f_i, N.
-    pub f_i_N: Vec<f64>,
+    pub f_i_n: Vec<f64>,
     /// f_t, N.
-    pub f_t_N: Vec<f64>,
+    pub f_t_n: Vec<f64>,
     /// f_a, N.
-    pub f_a_N: Vec<f64>,
+    pub f_a_n: Vec<f64>,
     /// Distance of the planes, m.
     pub height_m: Vec<f64>,
 }
@@ -128,9 +127,9 @@ impl ForceHistory {
         let column = |f: fn(&HistoryRow) -> f64| rows.iter().map(f).collect();
         ForceHistory {
             time_s: column(|r| r.time_s),
-            f_i_N: column(|r| r.f_i_N),
-            f_t_N: column(|r| r.f_t_N),
-            f_a_N: column(|r| r.f_a_N),
+            f_i_n: column(|r| r.f_i_n),
+            f_t_n: column(|r| r.f_t_n),
+            f_a_n: column(|r| r.f_a_n),
             height_m: column(|r| r.height_m),
         }
     }
@@ -140,9 +139,9 @@ impl ForceHistory {
         let column = |name: &str| table.column(name).map(<[f64]>::to_vec);
         Ok(ForceHistory {
             time_s: column("time_s")?,
-            f_i_N: column("f_i_N")?,
-            f_t_N: column("f_t_N")?,
-            f_a_N: column("f_a_N")?,
+            f_i_n: column("f_i_N")?,
+            f_t_n: column("f_t_N")?,
+            f_a_n: column("f_a_N")?,
             height_m: column("height_m")?,
         })
     }
@@ -150,15 +149,15 @@ impl ForceHistory {
     /// The recorded values of `force`, N.
     pub fn force(&self, force: Force) -> &[f64] {
         match force {
-            Force::Incident => &self.f_i_N,
-            Force::Transmission => &self.f_t_N,
-            Force::Averaged => &self.f_a_N,
+            Force::Incident => &self.f_i_n,
+            Force::Transmission => &self.f_t_n,
+            Force::Averaged => &self.f_a_n,
         }
     }
 
     /// The moment of contact ([`ContactOnset::find`]).
     pub fn onset(&self) -> Option<ContactOnset> {
-        ContactOnset::find(&self.time_s, &self.f_i_N, &self.f_t_N, &self.height_m)
+        ContactOnset::find(&self.time_s, &self.f_i_n, &self.f_t_n, &self.height_m)
     }
 
     /// The abscissa of every row drawn on `axis`: all rows on the time axis (µs), the rows

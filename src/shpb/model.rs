@@ -408,18 +408,18 @@ impl ShpbModel {
         let whole = self.symmetry.copies();
         HistoryRow {
             time_s: s.time,
-            f_i_N: whole * normal_force(INCIDENT),
-            f_t_N: whole * normal_force(TRANSMISSION),
-            f_a_N: -self.area0 * sv / v, // Eq. 14, compression positive
+            f_i_n: whole * normal_force(INCIDENT),
+            f_t_n: whole * normal_force(TRANSMISSION),
+            f_a_n: -self.area0 * sv / v, // Eq. 14, compression positive
             displacement_m: self.height0 - height,
             height_m: height,
-            kinetic_energy_J: whole * p.kinetic_energy(),
+            kinetic_energy_j: whole * p.kinetic_energy(),
             max_radius_m: s.corners().map_or_else(|| max_radius(p), placed_max_radius),
-            elastic_energy_J: whole * elastic,
-            plastic_dissipation_J: whole * plastic,
-            contact_energy_J: whole * contact.map_or(0.0, Contact::penalty_energy),
-            mean_temperature_K: p.mean_temperature(),
-            max_temperature_K: p.state.iter().map(|s| s.temperature).fold(f64::NAN, f64::max),
+            elastic_energy_j: whole * elastic,
+            plastic_dissipation_j: whole * plastic,
+            contact_energy_j: whole * contact.map_or(0.0, Contact::penalty_energy),
+            mean_temperature_k: p.mean_temperature(),
+            max_temperature_k: p.state.iter().map(|s| s.temperature).fold(f64::NAN, f64::max),
             bars: self.bars.as_ref().map(|b| b.now),
         }
     }

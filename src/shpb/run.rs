@@ -416,15 +416,15 @@ fn virtual_shpb(
     let text = csv::columns_text(&["time_s", "incident", "transmitted"], &columns);
     atomic_write(&dir.join(SIGNALS_FILE), text.as_bytes())?;
     let last = history.last().copied().unwrap_or_default();
-    let (energy_in, energy_out) = (bars.now.bar_energy_in_J, bars.now.bar_energy_out_J);
+    let (energy_in, energy_out) = (bars.now.bar_energy_in_j, bars.now.bar_energy_out_j);
     let net = energy_in - energy_out;
-    let held = last.elastic_energy_J
-        + last.kinetic_energy_J
-        + last.plastic_dissipation_J
-        + last.contact_energy_J;
+    let held = last.elastic_energy_j
+        + last.kinetic_energy_j
+        + last.plastic_dissipation_j
+        + last.contact_energy_j;
     let mut summary = VirtualShpbSummary {
-        bar_energy_in_J: energy_in,
-        bar_energy_out_J: energy_out,
+        bar_energy_in_j: energy_in,
+        bar_energy_out_j: energy_out,
         energy_balance_rel: (net - held) / net,
         signals_rows: Some(signals.time.len()),
         ..VirtualShpbSummary::default()
@@ -473,7 +473,7 @@ fn compared(summary: VirtualShpbSummary, c: &Comparison) -> VirtualShpbSummary {
     VirtualShpbSummary {
         analysis_error_max_rel: Some(c.max_rel),
         analysis_error_mean_rel: Some(c.mean_rel),
-        analysis_error_rms_Pa: Some(c.rms_Pa),
+        analysis_error_rms_pa: Some(c.rms_pa),
         equilibrium_ratio_mean_abs: Some(c.equilibrium_mean_abs),
         mean_strain_rate_1_s: Some(c.mean_strain_rate),
         compared_from_strain: Some(c.from_strain),
@@ -502,15 +502,15 @@ fn summarize(
         history_rows: history.len(),
         dt_s: s.dt,
         dt_stable_s: m.stable_dt.limit(),
-        penalty_N_per_m: s.contact.as_ref().map_or(0.0, |c| c.law.penalty),
+        penalty_n_per_m: s.contact.as_ref().map_or(0.0, |c| c.law.penalty),
         wall_s,
         time_reached_s: s.time,
-        peak_f_i_N: peak(|r| r.f_i_N),
-        peak_f_t_N: peak(|r| r.f_t_N),
-        peak_f_a_N: peak(|r| r.f_a_N),
-        final_f_i_N: last.f_i_N,
-        final_f_t_N: last.f_t_N,
-        final_f_a_N: last.f_a_N,
+        peak_f_i_n: peak(|r| r.f_i_n),
+        peak_f_t_n: peak(|r| r.f_t_n),
+        peak_f_a_n: peak(|r| r.f_a_n),
+        final_f_i_n: last.f_i_n,
+        final_f_t_n: last.f_t_n,
+        final_f_a_n: last.f_a_n,
         final_height_m: last.height_m,
         max_radius_m: last.max_radius_m,
         onset: ContactOnset::of_rows(history),

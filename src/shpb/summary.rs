@@ -43,35 +43,43 @@ pub const BAR_HISTORY_COLUMNS: [&str; 7] = [
 ];
 
 /// One recorded instant of a run; field names are the column names.
-#[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRow {
     /// Simulated time, s.
     pub time_s: f64,
     /// Contact force on the incident surface s_i, compression positive, N.
-    pub f_i_N: f64,
+    #[serde(rename = "f_i_N")]
+    pub f_i_n: f64,
     /// Contact force on the transmission surface s_t, compression positive, N.
-    pub f_t_N: f64,
+    #[serde(rename = "f_t_N")]
+    pub f_t_n: f64,
     /// Volume-averaged axial force A0 (1/V) Σ σ_yy v (Eq. 14), compression positive, N.
-    pub f_a_N: f64,
+    #[serde(rename = "f_a_N")]
+    pub f_a_n: f64,
     /// Displacement of s_i towards s_t, m.
     pub displacement_m: f64,
     /// Current distance between the planes, m.
     pub height_m: f64,
     /// Kinetic energy of the specimen, J.
-    pub kinetic_energy_J: f64,
+    #[serde(rename = "kinetic_energy_J")]
+    pub kinetic_energy_j: f64,
     /// Largest distance of a material point from the loading axis, m.
     pub max_radius_m: f64,
     /// Elastic energy stored in the specimen, Σ v0 Ψ, J.
-    pub elastic_energy_J: f64,
+    #[serde(rename = "elastic_energy_J")]
+    pub elastic_energy_j: f64,
     /// Plastic work dissipated in the specimen so far, Σ v0 Σ_steps q Δα, J.
-    pub plastic_dissipation_J: f64,
+    #[serde(rename = "plastic_dissipation_J")]
+    pub plastic_dissipation_j: f64,
     /// Elastic energy in the penalty springs of the contact, Σ |f|² / (2 κ), J.
-    pub contact_energy_J: f64,
+    #[serde(rename = "contact_energy_J")]
+    pub contact_energy_j: f64,
     /// Mass-weighted mean temperature of the specimen's points, K (adiabatic heating).
-    pub mean_temperature_K: f64,
+    #[serde(rename = "mean_temperature_K")]
+    pub mean_temperature_k: f64,
     /// Highest temperature of a material point, K.
-    pub max_temperature_K: f64,
+    #[serde(rename = "max_temperature_K")]
+    pub max_temperature_k: f64,
     /// The bar quantities at the faces (bar-loaded cases).
     #[serde(skip)]
     pub bars: Option<BarFaces>,
@@ -83,18 +91,18 @@ impl HistoryRow {
     pub fn values(&self) -> Vec<f64> {
         let mut values = vec![
             self.time_s,
-            self.f_i_N,
-            self.f_t_N,
-            self.f_a_N,
+            self.f_i_n,
+            self.f_t_n,
+            self.f_a_n,
             self.displacement_m,
             self.height_m,
-            self.kinetic_energy_J,
+            self.kinetic_energy_j,
             self.max_radius_m,
-            self.elastic_energy_J,
-            self.plastic_dissipation_J,
-            self.contact_energy_J,
-            self.mean_temperature_K,
-            self.max_temperature_K,
+            self.elastic_energy_j,
+            self.plastic_dissipation_j,
+            self.contact_energy_j,
+            self.mean_temperature_k,
+            self.max_temperature_k,
         ];
         if let Some(b) = &self.bars {
             values.extend([
@@ -103,8 +111,8 @@ impl HistoryRow {
                 b.strain_transmitted,
                 b.v_i_m_per_s,
                 b.v_t_m_per_s,
-                b.bar_energy_in_J,
-                b.bar_energy_out_J,
+                b.bar_energy_in_j,
+                b.bar_energy_out_j,
             ]);
         }
         values
@@ -112,7 +120,6 @@ impl HistoryRow {
 }
 
 /// The summary of one run (summary.json); field names carry their units.
-#[allow(non_snake_case)]
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
     /// The fully resolved case that ran.
@@ -134,23 +141,30 @@ pub struct RunSummary {
     /// Stable time step estimate, s.
     pub dt_stable_s: f64,
     /// Penalty stiffness used, N/m.
-    pub penalty_N_per_m: f64,
+    #[serde(rename = "penalty_N_per_m")]
+    pub penalty_n_per_m: f64,
     /// Wall-clock time, s.
     pub wall_s: f64,
     /// Simulated time reached, s.
     pub time_reached_s: f64,
     /// Largest f_i, N.
-    pub peak_f_i_N: f64,
+    #[serde(rename = "peak_f_i_N")]
+    pub peak_f_i_n: f64,
     /// Largest f_t, N.
-    pub peak_f_t_N: f64,
+    #[serde(rename = "peak_f_t_N")]
+    pub peak_f_t_n: f64,
     /// Largest f_a, N.
-    pub peak_f_a_N: f64,
+    #[serde(rename = "peak_f_a_N")]
+    pub peak_f_a_n: f64,
     /// f_i at the end, N.
-    pub final_f_i_N: f64,
+    #[serde(rename = "final_f_i_N")]
+    pub final_f_i_n: f64,
     /// f_t at the end, N.
-    pub final_f_t_N: f64,
+    #[serde(rename = "final_f_t_N")]
+    pub final_f_t_n: f64,
     /// f_a at the end, N.
-    pub final_f_a_N: f64,
+    #[serde(rename = "final_f_a_N")]
+    pub final_f_a_n: f64,
     /// Distance between the planes at the end, m.
     pub final_height_m: f64,
     /// Largest distance of a material point from the axis at the end, m.
@@ -176,7 +190,6 @@ pub struct RunSummary {
 /// the first recorded time from which f_i and f_t both stay above it to the end of the run.
 /// A touch and bounce before that (point contact on coarse meshes) is not the onset; its
 /// start is `first_contact_s`.
-#[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContactOnset {
     /// First contact on both planes: from this recorded time on, f_i and f_t stay above the
@@ -188,23 +201,23 @@ pub struct ContactOnset {
     /// First recorded time with f_i above the threshold (s_i first touches the specimen), s.
     pub first_contact_s: f64,
     /// The threshold, N.
-    pub threshold_N: f64,
+    #[serde(rename = "threshold_N")]
+    pub threshold_n: f64,
 }
 
-#[allow(non_snake_case)]
 impl ContactOnset {
     /// The onset in a history given as columns (time_s, f_i_N, f_t_N, height_m, equal
     /// lengths); `None` if the specimen is not held at the end.
-    pub fn find(time_s: &[f64], f_i_N: &[f64], f_t_N: &[f64], height_m: &[f64]) -> Option<Self> {
+    pub fn find(time_s: &[f64], f_i_n: &[f64], f_t_n: &[f64], height_m: &[f64]) -> Option<Self> {
         use crate::signal::onset::{first_above, held_from, onset_threshold};
-        let threshold = onset_threshold(f_i_N);
-        let k = held_from(&[f_i_N, f_t_N], threshold)?;
-        let first = first_above(f_i_N, threshold).unwrap_or(k);
+        let threshold = onset_threshold(f_i_n);
+        let k = held_from(&[f_i_n, f_t_n], threshold)?;
+        let first = first_above(f_i_n, threshold).unwrap_or(k);
         Some(ContactOnset {
             time_s: *time_s.get(k)?,
             height_m: *height_m.get(k)?,
             first_contact_s: *time_s.get(first)?,
-            threshold_N: threshold,
+            threshold_n: threshold,
         })
     }
 
@@ -213,8 +226,8 @@ impl ContactOnset {
         let column = |f: fn(&HistoryRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
         Self::find(
             &column(|r| r.time_s),
-            &column(|r| r.f_i_N),
-            &column(|r| r.f_t_N),
+            &column(|r| r.f_i_n),
+            &column(|r| r.f_t_n),
             &column(|r| r.height_m),
         )
     }
@@ -222,7 +235,6 @@ impl ContactOnset {
 
 /// A bar-loaded case's analysis of its own gauge signals against the material's homogeneous
 /// curve (see `shpb::analysis`), and its energy balance at the end; field names carry units.
-#[allow(non_snake_case)]
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct VirtualShpbSummary {
     /// Why the signals could not be analysed or compared, if so (the fields below are then
@@ -233,7 +245,8 @@ pub struct VirtualShpbSummary {
     /// Mean σ_analysed / σ_homogeneous − 1 over the plastic range (positive: read too strong).
     pub analysis_error_mean_rel: Option<f64>,
     /// Root mean square of σ_analysed − σ_homogeneous over the plastic range, Pa.
-    pub analysis_error_rms_Pa: Option<f64>,
+    #[serde(rename = "analysis_error_rms_Pa")]
+    pub analysis_error_rms_pa: Option<f64>,
     /// Mean |2 (F_front − F_back) / (F_front + F_back)| over the plastic range.
     pub equilibrium_ratio_mean_abs: Option<f64>,
     /// Mean analysed engineering strain rate over the plastic range, 1/s.
@@ -243,9 +256,11 @@ pub struct VirtualShpbSummary {
     /// … to this one.
     pub compared_to_strain: Option<f64>,
     /// Work done on the specimen through s_i (incident minus reflected wave energy), J.
-    pub bar_energy_in_J: f64,
+    #[serde(rename = "bar_energy_in_J")]
+    pub bar_energy_in_j: f64,
     /// Energy carried off by the transmitted wave, J.
-    pub bar_energy_out_J: f64,
+    #[serde(rename = "bar_energy_out_J")]
+    pub bar_energy_out_j: f64,
     /// (in − out − elastic − kinetic − plastic − contact energy) / (in − out) at the end (the
     /// dissipation of friction, not tracked, is part of it).
     pub energy_balance_rel: f64,
@@ -309,15 +324,15 @@ impl RunSummary {
             history_rows: 0,
             dt_s: 0.0,
             dt_stable_s: 0.0,
-            penalty_N_per_m: 0.0,
+            penalty_n_per_m: 0.0,
             wall_s,
             time_reached_s: 0.0,
-            peak_f_i_N: 0.0,
-            peak_f_t_N: 0.0,
-            peak_f_a_N: 0.0,
-            final_f_i_N: 0.0,
-            final_f_t_N: 0.0,
-            final_f_a_N: 0.0,
+            peak_f_i_n: 0.0,
+            peak_f_t_n: 0.0,
+            peak_f_a_n: 0.0,
+            final_f_i_n: 0.0,
+            final_f_t_n: 0.0,
+            final_f_a_n: 0.0,
             final_height_m: 0.0,
             max_radius_m: 0.0,
             onset: None,

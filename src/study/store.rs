@@ -22,16 +22,16 @@ pub type SummaryColumn<T> = (&'static str, fn(&RunSummary) -> T);
 pub const SUMMARY_NUMBER_COLUMNS: [SummaryColumn<f64>; 13] = [
     ("dt_s", |s| s.dt_s),
     ("wall_s", |s| s.wall_s),
-    ("peak_f_i_N", |s| s.peak_f_i_N),
-    ("peak_f_t_N", |s| s.peak_f_t_N),
-    ("peak_f_a_N", |s| s.peak_f_a_N),
-    ("final_f_i_N", |s| s.final_f_i_N),
-    ("final_f_t_N", |s| s.final_f_t_N),
-    ("final_f_a_N", |s| s.final_f_a_N),
+    ("peak_f_i_N", |s| s.peak_f_i_n),
+    ("peak_f_t_N", |s| s.peak_f_t_n),
+    ("peak_f_a_N", |s| s.peak_f_a_n),
+    ("final_f_i_N", |s| s.final_f_i_n),
+    ("final_f_t_N", |s| s.final_f_t_n),
+    ("final_f_a_N", |s| s.final_f_a_n),
     ("final_height_m", |s| s.final_height_m),
     ("max_radius_m", |s| s.max_radius_m),
     ("time_reached_s", |s| s.time_reached_s),
-    ("penalty_N_per_m", |s| s.penalty_N_per_m),
+    ("penalty_N_per_m", |s| s.penalty_n_per_m),
     ("onset_s", |s| s.onset.map_or(f64::NAN, |o| o.time_s)),
 ];
 
@@ -40,11 +40,11 @@ pub const SUMMARY_NUMBER_COLUMNS: [SummaryColumn<f64>; 13] = [
 pub const SUMMARY_OPTIONAL_COLUMNS: [SummaryColumn<Option<f64>>; 8] = [
     ("analysis_error_max_rel", |s| virtual_shpb(s)?.analysis_error_max_rel),
     ("analysis_error_mean_rel", |s| virtual_shpb(s)?.analysis_error_mean_rel),
-    ("analysis_error_rms_Pa", |s| virtual_shpb(s)?.analysis_error_rms_Pa),
+    ("analysis_error_rms_Pa", |s| virtual_shpb(s)?.analysis_error_rms_pa),
     ("equilibrium_ratio_mean_abs", |s| virtual_shpb(s)?.equilibrium_ratio_mean_abs),
     ("mean_strain_rate_1_s", |s| virtual_shpb(s)?.mean_strain_rate_1_s),
-    ("bar_energy_in_J", |s| Some(virtual_shpb(s)?.bar_energy_in_J)),
-    ("bar_energy_out_J", |s| Some(virtual_shpb(s)?.bar_energy_out_J)),
+    ("bar_energy_in_J", |s| Some(virtual_shpb(s)?.bar_energy_in_j)),
+    ("bar_energy_out_J", |s| Some(virtual_shpb(s)?.bar_energy_out_j)),
     ("energy_balance_rel", |s| Some(virtual_shpb(s)?.energy_balance_rel)),
 ];
 

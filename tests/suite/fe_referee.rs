@@ -99,7 +99,7 @@ fn mpm_final(case: &Case) -> (f64, f64, f64) {
     let r0 = model::max_radius(&m.solver.particles);
     model::run(&mut m, |_| {}).expect("stable run");
     let row = m.record();
-    (row.f_i_N, row.max_radius_m, r0)
+    (row.f_i_n, row.max_radius_m, r0)
 }
 
 #[test]

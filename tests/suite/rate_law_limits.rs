@@ -120,11 +120,11 @@ fn paper_law_mpm_forces_match_the_stored_fixture_to_round_off() {
         assert_eq!(step, have_step);
     }
     let want: Vec<Vec<f64>> = expected.into_iter().map(|(_, v)| v).collect();
-    let have: Vec<Vec<f64>> = got.iter().map(|(_, r)| vec![r.f_i_N, r.f_t_N, r.f_a_N]).collect();
+    let have: Vec<Vec<f64>> = got.iter().map(|(_, r)| vec![r.f_i_n, r.f_t_n, r.f_a_n]).collect();
     let deviation = worst(&want, &have);
     eprintln!("MPM forces: worst deviation {deviation:e} of the row's largest force");
     assert!(deviation < FORCE_ROUND_OFF, "{deviation:e}");
-    assert!(got.last().unwrap().1.f_i_N > 1e4, "the run should load the specimen");
+    assert!(got.last().unwrap().1.f_i_n > 1e4, "the run should load the specimen");
 }
 
 /// Worst relative deviation of `b` from `a` over all entries, against the entry scale.
@@ -182,9 +182,9 @@ fn neutral_rate_factor_reproduces_the_paper_law_in_an_mpm_run() {
     let paper = forces(&MaterialParams::default());
     let [jc, _] = neutral_rate_laws();
     let neutral = forces(&jc);
-    let scale = paper.iter().fold(0.0_f64, |m, (_, r)| m.max(r.f_i_N));
+    let scale = paper.iter().fold(0.0_f64, |m, (_, r)| m.max(r.f_i_n));
     let deviation = paper.iter().zip(&neutral).fold(0.0_f64, |m, ((_, a), (_, b))| {
-        let d = [a.f_i_N - b.f_i_N, a.f_t_N - b.f_t_N, a.f_a_N - b.f_a_N];
+        let d = [a.f_i_n - b.f_i_n, a.f_t_n - b.f_t_n, a.f_a_n - b.f_a_n];
         d.iter().fold(m, |m, d| m.max(d.abs() / scale))
     });
     println!("C = 0: forces within {deviation:.1e} of the paper's law (peak f_i {scale:.0} N)");

@@ -42,11 +42,11 @@ fn window_mean(w: &[&(HistoryRow, Matrix3<f64>, f64)]) -> (HistoryRow, Matrix3<f
     let n = w.len() as f64;
     let mean = |g: fn(&HistoryRow) -> f64| w.iter().map(|s| g(&s.0)).sum::<f64>() / n;
     let row = HistoryRow {
-        f_i_N: mean(|r| r.f_i_N),
-        f_t_N: mean(|r| r.f_t_N),
-        f_a_N: mean(|r| r.f_a_N),
+        f_i_n: mean(|r| r.f_i_n),
+        f_t_n: mean(|r| r.f_t_n),
+        f_a_n: mean(|r| r.f_a_n),
         height_m: mean(|r| r.height_m),
-        mean_temperature_K: mean(|r| r.mean_temperature_K),
+        mean_temperature_k: mean(|r| r.mean_temperature_k),
         ..w[0].0
     };
     let f = w.iter().map(|s| s.1).sum::<Matrix3<f64>>() / n;
@@ -124,14 +124,14 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
         let point = uniaxial_curve(&law, &[1.0 - f[(1, 1)]], &loading).expect("driver")[0];
         let sigma = point.stress_true_Pa;
         let lateral = 0.5 * (f[(0, 0)] + f[(2, 2)]);
-        d.f_a = d.f_a.max(rel(row.f_a_N, sigma * m.area0));
-        d.f_i_volume = d.f_i_volume.max(rel(row.f_i_N, sigma * volume / row.height_m));
+        d.f_a = d.f_a.max(rel(row.f_a_n, sigma * m.area0));
+        d.f_i_volume = d.f_i_volume.max(rel(row.f_i_n, sigma * volume / row.height_m));
         d.f_i_area =
-            d.f_i_area.max(rel(row.f_i_N, sigma * m.area0 * point.lateral_stretch.powi(2)));
-        d.equilibrium = d.equilibrium.max(rel(row.f_t_N, row.f_i_N));
+            d.f_i_area.max(rel(row.f_i_n, sigma * m.area0 * point.lateral_stretch.powi(2)));
+        d.equilibrium = d.equilibrium.max(rel(row.f_t_n, row.f_i_n));
         d.lateral = d.lateral.max(rel(lateral - 1.0, point.lateral_stretch - 1.0));
         d.temperature =
-            d.temperature.max(rel(row.mean_temperature_K - t0, point.temperature_K - t0));
+            d.temperature.max(rel(row.mean_temperature_k - t0, point.temperature_K - t0));
     }
     eprintln!(
         "frictionless {mesh} {points:?} at {} m/s: |f_a/σA0 - 1| = {:.4}, |f_i/(σV/H) - 1| = {:.4}, \
@@ -252,7 +252,7 @@ fn rate_and_temperature_show_in_f_a_as_the_homogeneous_solution_predicts() {
     let force = |k: usize| {
         let rows = &histories[k];
         (0..=10)
-            .map(|i| at_strain(rows, 4e-3, 0.145 + 0.001 * f64::from(i), |r| r.f_a_N))
+            .map(|i| at_strain(rows, 4e-3, 0.145 + 0.001 * f64::from(i), |r| r.f_a_n))
             .sum::<f64>()
             / 11.0
     };
@@ -321,7 +321,7 @@ fn friction_raises_the_force_and_barrels_the_specimen() {
         .iter()
         .map(|&mu| {
             let (rows, m) = run_tail(&small_case(mu, 150e-6), 5e-6);
-            (mu, mean(&rows, |r| r.f_i_N), barrel_ratio(&m))
+            (mu, mean(&rows, |r| r.f_i_n), barrel_ratio(&m))
         })
         .collect();
     for (mu, f_i, barrel) in &results {
@@ -353,8 +353,8 @@ fn auto_time_step_gives_the_fixed_step_forces() {
     auto.time.dt = AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
     let (rows_fixed, m_fixed) = run_tail(&fixed, 10e-6);
     let (rows_auto, m_auto) = run_tail(&auto, 10e-6);
-    let f_fixed = mean(&rows_fixed, |r| r.f_i_N);
-    let f_auto = mean(&rows_auto, |r| r.f_i_N);
+    let f_fixed = mean(&rows_fixed, |r| r.f_i_n);
+    let f_auto = mean(&rows_auto, |r| r.f_i_n);
     let diff = (f_auto - f_fixed).abs() / f_fixed;
     eprintln!(
         "dt {:e} s: f_i = {f_fixed:.2} N; dt {:e} s: f_i = {f_auto:.2} N; difference {:.3} %",
@@ -395,7 +395,7 @@ fn nodal_bound_step_keeps_the_fixed_step_forces_at_1_8_times_the_point_spring_st
     let (rows, m) = run_tail(&nodal, 1e-7);
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
     let point_step = build(&points).solver.dt;
-    let (f_fixed, f) = (rows_fixed.last().expect("a row").f_i_N, rows.last().expect("a row").f_i_N);
+    let (f_fixed, f) = (rows_fixed.last().expect("a row").f_i_n, rows.last().expect("a row").f_i_n);
     let (dt, limits) = (m.solver.dt, m.stable_dt);
     eprintln!(
         "final f_i: {f_fixed:.1} N at 5e-9 s, {f:.1} N at {dt:e} s (nodal bound {:e} s, grid {:e} s); \

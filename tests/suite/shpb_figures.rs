@@ -271,10 +271,10 @@ fn the_moment_of_contact_is_the_wave_transit_or_the_half_element() {
     .unwrap();
     let k = history.time_s.iter().position(|&t| t == onset.time_s).unwrap();
     let held =
-        |i: usize| history.f_i_N[i] > onset.threshold_N && history.f_t_N[i] > onset.threshold_N;
+        |i: usize| history.f_i_n[i] > onset.threshold_n && history.f_t_n[i] > onset.threshold_n;
     assert!((k..history.time_s.len()).all(held) && !held(k - 1));
     assert_eq!(
-        ContactOnset::find(&history.time_s, &history.f_i_N, &history.f_t_N, &history.height_m),
+        ContactOnset::find(&history.time_s, &history.f_i_n, &history.f_t_n, &history.height_m),
         Some(onset)
     );
 }
@@ -324,11 +324,11 @@ fn aligned_curves_of_b0_to_b3_overlay_within_the_mesh_convergence_spread() {
         runs.iter().map(|(o, h)| h.time_s.last().unwrap() - o.time_s).fold(f64::INFINITY, f64::min);
     // f_i of each mesh at time τ since its onset, and at the same absolute time
     let aligned = |tau: f64| -> Vec<f64> {
-        runs.iter().map(|(o, h)| at(&h.time_s, &h.f_i_N, o.time_s + tau)).collect()
+        runs.iter().map(|(o, h)| at(&h.time_s, &h.f_i_n, o.time_s + tau)).collect()
     };
     let latest = runs.iter().map(|(o, _)| o.time_s).fold(0.0, f64::max);
     let unaligned = |tau: f64| -> Vec<f64> {
-        runs.iter().map(|(_, h)| at(&h.time_s, &h.f_i_N, latest + tau)).collect()
+        runs.iter().map(|(_, h)| at(&h.time_s, &h.f_i_n, latest + tau)).collect()
     };
     let convergence = spread(&aligned(tau_end));
     // after the impact transient (10 µs), on 100 instants up to the common end
@@ -360,5 +360,5 @@ fn aligned_curves_of_b0_to_b3_overlay_within_the_mesh_convergence_spread() {
     let (o, h) = &runs[0];
     let series = h.series(Force::Incident, ForceAxis::Onset, Some(o), "B0").unwrap();
     assert_eq!(series.x[0], 0.0);
-    assert!(series.y[0] * 1e3 > o.threshold_N);
+    assert!(series.y[0] * 1e3 > o.threshold_n);
 }

@@ -123,7 +123,7 @@ fn a_real_friction_study_writes_fig11_and_a_self_contained_report() {
     let final_fi: Vec<f64> = cases
         .iter()
         .map(|c| {
-            shpb_study::shpb::RunSummary::read(&out.join("cases").join(&c.id)).unwrap().final_f_i_N
+            shpb_study::shpb::RunSummary::read(&out.join("cases").join(&c.id)).unwrap().final_f_i_n
         })
         .collect();
     assert!(final_fi.windows(2).all(|w| w[1] > w[0]), "{final_fi:?}");
