@@ -11,6 +11,7 @@ pub mod model;
 pub mod render;
 pub mod run;
 pub mod summary;
+pub mod vtu_read;
 
 pub use case::Case;
 pub use model::{ModelError, ShpbModel};

@@ -251,72 +251,53 @@ impl ShpbModel {
         case.validate()?;
         case.check_consistency()?;
         let material = built_material(case)?;
-        let density = material.density();
         let symmetry = case.specimen.symmetry;
         let part = crate::mesh::symmetric_part(mesh, symmetry)?;
         let particles =
             Particles::from_mesh(&part.mesh, material.as_ref()).map_err(|(element, source)| {
                 ModelError::Domain { element: part.whole_element(element), source }
             })?;
-        let [lo, hi] = particles.corner_bounds();
-        // The whole specimen's box: the part's mirrored at the planes.
-        let axes = symmetry.mirror_axes();
-        let whole_lo = Vector3::from_fn(|d, _| if axes[d] { -hi[d] } else { lo[d] });
-        let (volume0, height0) = specimen_size(&particles);
-        let size = (volume0 / particles.len() as f64).cbrt();
+        let extent = Extent::of(&particles, symmetry);
         let spacing = Vector3::from(case.grid_spacing()?);
-        let limits = grid_limits(lo, hi);
+        let limits = grid_limits(extent.lo, extent.hi);
         let modulus = material.p_wave_modulus();
-        let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
-        let points = case.contact.points;
-        let grid_limit = spacing.min() / (modulus / density).sqrt();
-        let stiff = case.contact.penalty.value().unwrap_or(modulus * size);
-        check_size(&case.grid_spacing()?, whole_lo, hi, stiff, modulus * size, case)?;
-        let springs = {
-            let mut grid = Grid::new(spacing, limits);
-            let planes = shpb_planes(lo.y, hi.y, 0.0);
-            let ends = (CONTACT_BAND * size, volume0 / height0);
-            nodal_spring_step(&particles, &mut grid, &planes, (points, stiff), ends)
+        let stiff = case.contact.penalty.value().unwrap_or(modulus * extent.size);
+        check_size(
+            &case.grid_spacing()?,
+            extent.whole_lo,
+            extent.hi,
+            stiff,
+            modulus * extent.size,
+            case,
+        )?;
+        let grid_limit = spacing.min() / (modulus / material.density()).sqrt();
+        let stable_dt = StableTimeStep {
+            grid: grid_limit,
+            penalty: penalty_limit(
+                case,
+                &particles,
+                Grid::new(spacing, limits),
+                &extent,
+                stiff,
+                grid_limit,
+            ),
         };
-        let point_limit = points.penalty_time_step(m_min, stiff);
-        let penalty_limit = match case.contact.penalty_bound {
-            PenaltyBound::Nodal => springs.map_or(point_limit, |s| with_grid(s, grid_limit)),
-            PenaltyBound::Points => point_limit,
-        };
-        let stable_dt = StableTimeStep { grid: grid_limit, penalty: penalty_limit };
-        let dt_target = match case.time.dt.value() {
-            Some(dt) if dt > stable_dt.limit() => {
-                return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
-            }
-            Some(dt) => dt,
-            None => stable_dt.step(case.time.safety, points),
-        };
-        let end = case.loading.end_time;
-        check_cost(end, dt_target, particles.len())?;
-        let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
-        let dt = end / n_steps as f64;
-        let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
+        let (n_steps, dt) = time_steps(case, &stable_dt, particles.len())?;
         let bars = bar_loading(case, measured, n_steps)?;
-        let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
-        let planes = shpb_planes(lo.y, hi.y, velocity);
         let n = particles.len();
         let mut grid = Grid::new(spacing, limits);
-        grid.set_mirror(axes);
+        grid.set_mirror(symmetry.mirror_axes());
         let mut solver = Solver::new(particles, grid, material, dt);
-        let mut contact = Contact::new(planes, law, points, size, n);
-        let copies = symmetry.copies();
-        if let Some(bars) = &bars {
-            contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
-            contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
-        }
-        solver.contact = Some(contact);
+        solver.contact =
+            Some(plane_contact(case, &extent, bars.as_ref(), stiff, n, symmetry.copies()));
         let rig = bars.iter().flat_map(|b| b.setup.warnings());
-        let warnings = resolution_warning(size, spacing.min()).into_iter().chain(rig).collect();
+        let warnings =
+            resolution_warning(extent.size, spacing.min()).into_iter().chain(rig).collect();
         Ok(ShpbModel {
             solver,
-            area0: copies * volume0 / height0,
+            area0: symmetry.copies() * extent.volume0 / extent.height0,
             symmetry,
-            height0,
+            height0: extent.height0,
             stable_dt,
             n_steps,
             bars,
@@ -576,6 +557,99 @@ pub fn shpb_planes(y_min: f64, y_max: f64, velocity: f64) -> Vec<RigidPlane> {
 }
 
 /// The region the grid may cover: the specimen's box grown by three times its size each way.
+
+/// The modelled part's extent and size at the start.
+struct Extent {
+    /// Lowest corner of the part's domains, m.
+    lo: Vector3<f64>,
+    /// Highest corner of the part's domains, m.
+    hi: Vector3<f64>,
+    /// Lowest corner of the whole specimen (the part mirrored at its symmetry planes), m.
+    whole_lo: Vector3<f64>,
+    /// The part's volume V0, m³.
+    volume0: f64,
+    /// The specimen's height, m.
+    height0: f64,
+    /// The material-point size: the cube root of the mean domain volume, m.
+    size: f64,
+}
+
+impl Extent {
+    fn of(particles: &Particles, symmetry: Symmetry) -> Extent {
+        let [lo, hi] = particles.corner_bounds();
+        let axes = symmetry.mirror_axes();
+        let whole_lo = Vector3::from_fn(|d, _| if axes[d] { -hi[d] } else { lo[d] });
+        let (volume0, height0) = specimen_size(particles);
+        let size = (volume0 / particles.len() as f64).cbrt();
+        Extent { lo, hi, whole_lo, volume0, height0, size }
+    }
+}
+
+/// The penalty's stable step (`contact.penalty_bound`): the contact springs' bound on the nodal
+/// masses of `grid` with the grid's term `grid_limit` (s), or the lightest point on its spring.
+fn penalty_limit(
+    case: &Case,
+    particles: &Particles,
+    mut grid: Grid,
+    extent: &Extent,
+    stiff: f64,
+    grid_limit: f64,
+) -> f64 {
+    let points = case.contact.points;
+    let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
+    let point_limit = points.penalty_time_step(m_min, stiff);
+    match case.contact.penalty_bound {
+        PenaltyBound::Nodal => {
+            let planes = shpb_planes(extent.lo.y, extent.hi.y, 0.0);
+            let ends = (CONTACT_BAND * extent.size, extent.volume0 / extent.height0);
+            let springs = nodal_spring_step(particles, &mut grid, &planes, (points, stiff), ends);
+            springs.map_or(point_limit, |s| with_grid(s, grid_limit))
+        }
+        PenaltyBound::Points => point_limit,
+    }
+}
+
+/// The number of steps and the step (s) that end exactly at `loading.end_time`: the case's
+/// `time.dt` if stable, else the automatic step.
+fn time_steps(
+    case: &Case,
+    stable_dt: &StableTimeStep,
+    points: usize,
+) -> Result<(usize, f64), ModelError> {
+    let dt_target = match case.time.dt.value() {
+        Some(dt) if dt > stable_dt.limit() => {
+            return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
+        }
+        Some(dt) => dt,
+        None => stable_dt.step(case.time.safety, case.contact.points),
+    };
+    let end = case.loading.end_time;
+    check_cost(end, dt_target, points)?;
+    let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    Ok((n_steps, end / n_steps as f64))
+}
+
+/// The penalty contact on the two planes at the specimen's faces: s_i moving at
+/// `loading.velocity`, or both driven by the bars (each a `1 / copies` share of the whole).
+fn plane_contact(
+    case: &Case,
+    extent: &Extent,
+    bars: Option<&BarLoading>,
+    stiff: f64,
+    n: usize,
+    copies: f64,
+) -> Contact {
+    let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
+    let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
+    let planes = shpb_planes(extent.lo.y, extent.hi.y, velocity);
+    let mut contact = Contact::new(planes, law, case.contact.points, extent.size, n);
+    if let Some(bars) = bars {
+        contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
+        contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
+    }
+    contact
+}
+
 /// A corner beyond it means the run has blown up.
 fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
     let size = (hi - lo).max();

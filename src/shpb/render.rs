@@ -8,9 +8,9 @@ use super::figures::{
 };
 use super::run::{picture_title, snapshot_number, FORCES_PLOT, PVD_FILE};
 use super::summary::{RunSummary, HISTORY_FILE};
+use super::vtu_read::{parse_pvd, read_vtu, VtuReadError};
 use crate::limits;
 use crate::output::plot::PlotError;
-use crate::output::vtu::{parse_pvd, read_vtu, VtuReadError};
 use crate::signal::{Table, TableError};
 use std::path::{Path, PathBuf};
 

@@ -2,9 +2,8 @@
 //! reads back to exactly the piece that was written; a damaged or foreign file is an error
 //! that names the file, never a panic.
 
-use shpb_study::output::vtu::{
-    parse_pvd, parse_vtu, read_vtu, write_pvd, write_vtu, VtuFormat, VtuPiece,
-};
+use shpb_study::output::vtu::{write_pvd, write_vtu, VtuFormat, VtuPiece};
+use shpb_study::shpb::vtu_read::{parse_pvd, parse_vtu, read_vtu};
 use std::path::{Path, PathBuf};
 
 fn dir() -> PathBuf {

@@ -1,0 +1,107 @@
+//! The two kinds of limit, a physical range and a largest count, and how numbers are shown in
+//! their messages.
+
+/// The allowed range of one physical value, SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// The key or flag it applies to, e.g. `material.youngs_modulus`.
+    pub key: &'static str,
+    /// Unit, `1` for dimensionless.
+    pub unit: &'static str,
+    /// Lower bound.
+    pub min: f64,
+    /// True if `min` itself is excluded.
+    pub min_open: bool,
+    /// Upper bound.
+    pub max: f64,
+    /// True if `max` itself is excluded.
+    pub max_open: bool,
+    /// Why these bounds (shown in messages and in docs/limits.md).
+    pub why: &'static str,
+}
+
+impl Range {
+    /// A closed range `[min, max]`.
+    pub(super) const fn closed(
+        key: &'static str,
+        unit: &'static str,
+        min: f64,
+        max: f64,
+        why: &'static str,
+    ) -> Range {
+        Range { key, unit, min, min_open: false, max, max_open: false, why }
+    }
+
+    /// True if `value` is finite and inside the range.
+    pub fn contains(&self, value: f64) -> bool {
+        let above = if self.min_open { value > self.min } else { value >= self.min };
+        let below = if self.max_open { value < self.max } else { value <= self.max };
+        value.is_finite() && above && below
+    }
+
+    /// The range as a phrase, e.g. `must be >= 1e6 and <= 1e13 Pa (rubbers to diamond)`.
+    pub fn allowed(&self) -> String {
+        format!("must be {} ({})", self.bounds(), self.why)
+    }
+
+    /// The bounds with unit, e.g. `>= 1e6 and <= 1e13 Pa`.
+    pub fn bounds(&self) -> String {
+        match self.unit {
+            "1" => self.bounds_without_unit(),
+            unit => format!("{} {unit}", self.bounds_without_unit()),
+        }
+    }
+
+    /// The bounds alone, e.g. `>= 1e6 and <= 1e13`.
+    pub(super) fn bounds_without_unit(&self) -> String {
+        let lo = if self.min_open { ">" } else { ">=" };
+        let hi = if self.max_open { "<" } else { "<=" };
+        format!("{lo} {} and {hi} {}", number(self.min), number(self.max))
+    }
+
+    /// `Ok` if `value` is inside, else the phrase of [`Range::allowed`].
+    pub fn check(&self, value: f64) -> Result<(), String> {
+        if self.contains(value) {
+            Ok(())
+        } else {
+            Err(self.allowed())
+        }
+    }
+}
+
+/// `text` as shown in a message: at most 60 characters, a longer one cut with its length.
+pub fn shorten(text: &str) -> String {
+    const SHOWN: usize = 60;
+    match text.char_indices().nth(SHOWN) {
+        Some((end, _)) => format!("{}… ({} bytes)", &text[..end], text.len()),
+        None => text.to_string(),
+    }
+}
+
+/// A number as a person writes it: plain between 0.001 and 10 000, else `1e6` style.
+pub fn number(v: f64) -> String {
+    if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e4) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// An estimate to 3 significant digits, e.g. `3.21e10`, `1.03e6`, `0.5`.
+pub fn approx(v: f64) -> String {
+    match format!("{v:.2e}").parse::<f64>() {
+        Ok(rounded) => number(rounded),
+        Err(_) => number(v),
+    }
+}
+
+/// The largest value one size or count from input may take.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Count {
+    /// Where the count comes from (key, flag or file header).
+    pub source: &'static str,
+    /// The largest accepted value.
+    pub max: u64,
+    /// Why.
+    pub why: &'static str,
+}
