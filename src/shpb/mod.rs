@@ -11,7 +11,9 @@ pub mod model;
 pub mod render;
 pub mod run;
 pub mod summary;
+pub mod time_step;
 pub mod vtu_read;
+mod warnings;
 
 pub use case::Case;
 pub use model::{ModelError, ShpbModel};

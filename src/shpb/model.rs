@@ -7,14 +7,16 @@
 //! bar waves and the gauge records.
 
 use super::bars::{record_samples, record_span, BarLoading, IncidentWave};
-use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
+use super::case::{Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::{HistoryRow, SpringWatch};
+use super::time_step::StableTimeStep;
+pub use super::warnings::DOMAIN_CELL_RATIO;
+use super::warnings::{resolution_warning, spring_watch_warning};
 use crate::limits;
 use crate::mesh::{HexMesh, Symmetry};
 use crate::mpm::stability::{nodal_spring_step, with_grid};
 use crate::mpm::{
-    Contact, ContactPoints, Grid, ImpedanceDrive, Particles, PenaltyLaw, RigidPlane, Solver,
-    Unstable,
+    Contact, Grid, ImpedanceDrive, Particles, PenaltyLaw, RigidPlane, Solver, Unstable,
 };
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
@@ -103,62 +105,6 @@ pub enum ModelError {
     },
 }
 
-/// Stable time-step estimates of a model, s.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StableTimeStep {
-    /// Grid CFL limit `min(dx, dy, dz) / c_p`, with `c_p = sqrt((λ + 2μ)/ρ)`.
-    pub grid: f64,
-    /// Penalty limit: by default the contact springs' bound on the nodal masses with the grid's
-    /// frequency ([`crate::mpm::stability`]), or the lightest contact point on its spring
-    /// ([`crate::mpm::ContactPoints::penalty_time_step`]; `contact.penalty_bound = "points"`,
-    /// and point contact).
-    pub penalty: f64,
-}
-
-/// Safety factor on the grid limit for `safety = "auto"`: the grid CFL estimate h/c_p is not a
-/// bound for MPM; at 0.9 of it grid-bound cases fail or drift
-/// (studies/numerics/stability-meshes.toml, B0–B2 on G5: a return map that does not converge,
-/// −2.4 % in f_i) while 0.5 is stable everywhere.
-pub const GRID_SAFETY: f64 = 0.5;
-/// Safety factor on the penalty limit for face or corner contact and `safety = "auto"`: 0.9 of
-/// the nodal bound (the default) is within 0.07 % of dt = 5e-9 s on B3–B6, and 1.0 × on B3–B5/G2
-/// too, where 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/numerics/nodal-bound.toml); 0.9
-/// of the point limit 2√(m/κ) is within 0.04 % on B0–B5 (studies/numerics/stability.toml,
-/// corners), stable up to 1.0 on B3/G3 and B5/G4; with faces (the same spring per mass) within
-/// 0.08 % of 0.5 on B0–B2/G2.
-pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
-/// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
-/// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
-pub const POINT_PENALTY_SAFETY: f64 = 0.5;
-
-impl StableTimeStep {
-    /// The governing (smaller) limit, s.
-    pub fn limit(&self) -> f64 {
-        self.grid.min(self.penalty)
-    }
-
-    /// The automatic step for `safety` with contact on `points`, s: a number times
-    /// [`StableTimeStep::limit`], or for `"auto"` the smaller of [`GRID_SAFETY`] × grid and the
-    /// penalty limit times [`CORNER_PENALTY_SAFETY`] or [`POINT_PENALTY_SAFETY`].
-    pub fn step(&self, safety: AutoOr<f64>, points: ContactPoints) -> f64 {
-        (grid_safety(safety) * self.grid).min(penalty_safety(safety, points) * self.penalty)
-    }
-}
-
-/// The factor on the grid limit: the number `safety`, or [`GRID_SAFETY`] for `"auto"`.
-fn grid_safety(safety: AutoOr<f64>) -> f64 {
-    safety.value().unwrap_or(GRID_SAFETY)
-}
-
-/// The factor on the penalty limit with contact on `points`: the number `safety`, or for
-/// `"auto"` [`CORNER_PENALTY_SAFETY`] or [`POINT_PENALTY_SAFETY`].
-fn penalty_safety(safety: AutoOr<f64>, points: ContactPoints) -> f64 {
-    safety.value().unwrap_or(match points {
-        ContactPoints::Corners | ContactPoints::Faces => CORNER_PENALTY_SAFETY,
-        ContactPoints::MaterialPoints => POINT_PENALTY_SAFETY,
-    })
-}
-
 /// A ready-to-run SHPB simulation.
 pub struct ShpbModel {
     /// The solver with specimen, grid, material and the two rigid planes.
@@ -194,45 +140,6 @@ const CONTACT_BAND: f64 = 0.01;
 
 /// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
 const RECORD_CHUNK: usize = 1024;
-
-/// Largest material-point size (the cube root of the mean domain volume) over the smallest grid
-/// spacing before a case is warned: CPDI1 domains larger than the cells are not resolved by
-/// the grid (measured, μ = 0.1–0.2, 150 µs: B3 on 0.25 mm cells, ratio 1.06, +1.7 % in f_i;
-/// B1 on G5, 1.26, −0.8 %; B3 on 0.2 mm, 1.33, −2.4 %; B1 on 0.25 mm, 1.52, −14 %; B1 on
-/// 0.2 mm, 1.9, −44 %, each against the CalculiX referee).
-pub const DOMAIN_CELL_RATIO: f64 = 1.3;
-
-/// The warning for points of `size` on cells of smallest spacing `spacing` (m), if they are
-/// larger than [`DOMAIN_CELL_RATIO`] × the cells.
-fn resolution_warning(size: f64, spacing: f64) -> Option<String> {
-    (size > DOMAIN_CELL_RATIO * spacing).then(|| {
-        format!(
-            "the material points ({} m, the cube root of the mean domain volume) are {} × the \
-             smallest grid spacing ({} m), above {DOMAIN_CELL_RATIO}: CPDI1 domains larger than \
-             the cells are not resolved (f_i off by −2 % at 1.33 ×, −14 % at 1.5 ×, −44 % at \
-             1.9 ×); refine the mesh or coarsen the grid",
-            limits::approx(size),
-            limits::approx(size / spacing),
-            limits::approx(spacing)
-        )
-    })
-}
-
-/// The warning for a step `dt` (s) beyond the contact springs' stable step `springs` (s)
-/// found at time `at` (s) of the run.
-fn spring_watch_warning(dt: f64, springs: f64, at: f64) -> String {
-    format!(
-        "at t = {} s the contact springs' stable step fell to {} s, below the step {} s ({} × \
-         it): the springs in contact then bound the step more than those the step was chosen \
-         on (a step of 1.05 × it on B4/G2 gave f_i +16 %; the default's step stays within \
-         0.80-0.89 × it on B4/G2 and the paper's B5/G4): compare one run with a \
-         smaller time.dt or time.safety",
-        limits::approx(at),
-        limits::approx(springs),
-        limits::approx(dt),
-        limits::approx(dt / springs)
-    )
-}
 
 impl ShpbModel {
     /// Build the model of `case` on the specimen `mesh` (axis along y); a bar-loaded case is
@@ -556,8 +463,6 @@ pub fn shpb_planes(y_min: f64, y_max: f64, velocity: f64) -> Vec<RigidPlane> {
     vec![plane(y_min, 1.0, 0.0), plane(y_max, -1.0, -velocity)]
 }
 
-/// The region the grid may cover: the specimen's box grown by three times its size each way.
-
 /// The modelled part's extent and size at the start.
 struct Extent {
     /// Lowest corner of the part's domains, m.
@@ -650,6 +555,7 @@ fn plane_contact(
     contact
 }
 
+/// The region the grid may cover: the specimen's box grown by three times its size each way.
 /// A corner beyond it means the run has blown up.
 fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
     let size = (hi - lo).max();

@@ -305,7 +305,7 @@ pub struct TimeSpec {
     /// Safety factor on the stable time step for `dt = "auto"`, in (0, 1]: a number multiplies
     /// the smaller of the grid and penalty limits; `"auto"` (the default) takes each limit with
     /// the factor `studies/numerics/stability.toml` justifies
-    /// ([`crate::shpb::model::StableTimeStep::step`]).
+    /// ([`crate::shpb::time_step::StableTimeStep::step`]).
     pub safety: AutoOr<f64>,
 }
 
