@@ -181,7 +181,7 @@ pub const SPECIMEN_HEIGHT: Range = Range::closed(
     "10 µm micro-specimens to 1 m (also a mesh file's extent along y); a value in mm is 1000 × too large",
 );
 /// Each background-grid spacing `grid.spacing = [dx, dy, dz]` (and at most the specimen's
-/// extent along its axis, and see [`MAX_GRID_NODES`]).
+/// extent along its axis, and see [`MAX_GRID_NODES`](super::MAX_GRID_NODES)).
 pub const GRID_SPACING: Range = Range::closed(
     "grid.spacing",
     "m",
@@ -247,7 +247,7 @@ pub const SAFETY: Range = Range {
     max_open: false,
     why: "a fraction of the stable time step",
 };
-/// Time between history rows (also at most `loading.end_time`, and see [`MAX_HISTORY_ROWS`]).
+/// Time between history rows (also at most `loading.end_time`, and see [`MAX_HISTORY_ROWS`](super::MAX_HISTORY_ROWS)).
 pub const HISTORY_INTERVAL: Range = Range::closed(
     "output.history_interval",
     "s",
