@@ -7,14 +7,16 @@
 //! bar waves and the gauge records.
 
 use super::bars::{record_samples, record_span, BarLoading, IncidentWave};
-use super::case::{AutoOr, Case, CaseError, LoadingKind, PenaltyBound};
-use super::summary::HistoryRow;
+use super::case::{Case, CaseError, LoadingKind, PenaltyBound};
+use super::summary::{HistoryRow, SpringWatch};
+use super::time_step::StableTimeStep;
+pub use super::warnings::DOMAIN_CELL_RATIO;
+use super::warnings::{resolution_warning, spring_watch_warning};
 use crate::limits;
 use crate::mesh::{HexMesh, Symmetry};
 use crate::mpm::stability::{nodal_spring_step, with_grid};
 use crate::mpm::{
-    Contact, ContactPoints, Grid, ImpedanceDrive, Particles, PenaltyLaw, RigidPlane, Solver,
-    Unstable,
+    Contact, Grid, ImpedanceDrive, Particles, PenaltyLaw, RigidPlane, Solver, Unstable,
 };
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
@@ -103,62 +105,6 @@ pub enum ModelError {
     },
 }
 
-/// Stable time-step estimates of a model, s.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StableTimeStep {
-    /// Grid CFL limit `min(dx, dy, dz) / c_p`, with `c_p = sqrt((λ + 2μ)/ρ)`.
-    pub grid: f64,
-    /// Penalty limit: by default the contact springs' bound on the nodal masses with the grid's
-    /// frequency ([`crate::mpm::stability`]), or the lightest contact point on its spring
-    /// ([`crate::mpm::ContactPoints::penalty_time_step`]; `contact.penalty_bound = "points"`,
-    /// and point contact).
-    pub penalty: f64,
-}
-
-/// Safety factor on the grid limit for `safety = "auto"`: the grid CFL estimate h/c_p is not a
-/// bound for MPM; at 0.9 of it grid-bound cases fail or drift
-/// (studies/numerics/stability-meshes.toml, B0–B2 on G5: a return map that does not converge,
-/// −2.4 % in f_i) while 0.5 is stable everywhere.
-pub const GRID_SAFETY: f64 = 0.5;
-/// Safety factor on the penalty limit for face or corner contact and `safety = "auto"`: 0.9 of
-/// the nodal bound (the default) is within 0.07 % of dt = 5e-9 s on B3–B6, and 1.0 × on B3–B5/G2
-/// too, where 1.08 × is +0.2 % and 1.11 × +4.9 % off (studies/numerics/nodal-bound.toml); 0.9
-/// of the point limit 2√(m/κ) is within 0.04 % on B0–B5 (studies/numerics/stability.toml,
-/// corners), stable up to 1.0 on B3/G3 and B5/G4; with faces (the same spring per mass) within
-/// 0.08 % of 0.5 on B0–B2/G2.
-pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
-/// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
-/// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
-pub const POINT_PENALTY_SAFETY: f64 = 0.5;
-
-impl StableTimeStep {
-    /// The governing (smaller) limit, s.
-    pub fn limit(&self) -> f64 {
-        self.grid.min(self.penalty)
-    }
-
-    /// The automatic step for `safety` with contact on `points`, s: a number times
-    /// [`StableTimeStep::limit`], or for `"auto"` the smaller of [`GRID_SAFETY`] × grid and the
-    /// penalty limit times [`CORNER_PENALTY_SAFETY`] or [`POINT_PENALTY_SAFETY`].
-    pub fn step(&self, safety: AutoOr<f64>, points: ContactPoints) -> f64 {
-        (grid_safety(safety) * self.grid).min(penalty_safety(safety, points) * self.penalty)
-    }
-}
-
-/// The factor on the grid limit: the number `safety`, or [`GRID_SAFETY`] for `"auto"`.
-fn grid_safety(safety: AutoOr<f64>) -> f64 {
-    safety.value().unwrap_or(GRID_SAFETY)
-}
-
-/// The factor on the penalty limit with contact on `points`: the number `safety`, or for
-/// `"auto"` [`CORNER_PENALTY_SAFETY`] or [`POINT_PENALTY_SAFETY`].
-fn penalty_safety(safety: AutoOr<f64>, points: ContactPoints) -> f64 {
-    safety.value().unwrap_or(match points {
-        ContactPoints::Corners | ContactPoints::Faces => CORNER_PENALTY_SAFETY,
-        ContactPoints::MaterialPoints => POINT_PENALTY_SAFETY,
-    })
-}
-
 /// A ready-to-run SHPB simulation.
 pub struct ShpbModel {
     /// The solver with specimen, grid, material and the two rigid planes.
@@ -188,64 +134,12 @@ pub struct ShpbModel {
 /// ([`ShpbModel::spring_step`]).
 pub const SPRING_CHECK_STEPS: usize = 10;
 
-/// The contact springs' stable step as the run went: every [`SPRING_CHECK_STEPS`] steps, the
-/// Gershgorin bound of the springs in contact then on the nodal masses then
-/// ([`Solver::spring_step_now`]) with the grid's term ([`with_grid`]); the lowest is kept.
-/// The automatic step is chosen on the springs of the start; a run whose step exceeds this
-/// one later (springs on lighter nodes, the rim folding onto a plane) is warned.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SpringWatch {
-    /// The lowest stable step found, s.
-    pub lowest_s: f64,
-    /// The simulated time it was found at, s.
-    pub at_s: f64,
-}
-
 /// Contact points within this fraction of the point size of a plane at the start are the ones
 /// in contact there (the specimen's end faces), whose springs the nodal bound counts.
 const CONTACT_BAND: f64 = 0.01;
 
 /// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
 const RECORD_CHUNK: usize = 1024;
-
-/// Largest material-point size (the cube root of the mean domain volume) over the smallest grid
-/// spacing before a case is warned: CPDI1 domains larger than the cells are not resolved by
-/// the grid (measured, μ = 0.1–0.2, 150 µs: B3 on 0.25 mm cells, ratio 1.06, +1.7 % in f_i;
-/// B1 on G5, 1.26, −0.8 %; B3 on 0.2 mm, 1.33, −2.4 %; B1 on 0.25 mm, 1.52, −14 %; B1 on
-/// 0.2 mm, 1.9, −44 %, each against the CalculiX referee).
-pub const DOMAIN_CELL_RATIO: f64 = 1.3;
-
-/// The warning for points of `size` on cells of smallest spacing `spacing` (m), if they are
-/// larger than [`DOMAIN_CELL_RATIO`] × the cells.
-fn resolution_warning(size: f64, spacing: f64) -> Option<String> {
-    (size > DOMAIN_CELL_RATIO * spacing).then(|| {
-        format!(
-            "the material points ({} m, the cube root of the mean domain volume) are {} × the \
-             smallest grid spacing ({} m), above {DOMAIN_CELL_RATIO}: CPDI1 domains larger than \
-             the cells are not resolved (f_i off by −2 % at 1.33 ×, −14 % at 1.5 ×, −44 % at \
-             1.9 ×); refine the mesh or coarsen the grid",
-            limits::approx(size),
-            limits::approx(size / spacing),
-            limits::approx(spacing)
-        )
-    })
-}
-
-/// The warning for a step `dt` (s) beyond the contact springs' stable step `springs` (s)
-/// found at time `at` (s) of the run.
-fn spring_watch_warning(dt: f64, springs: f64, at: f64) -> String {
-    format!(
-        "at t = {} s the contact springs' stable step fell to {} s, below the step {} s ({} × \
-         it): the springs in contact then bound the step more than those the step was chosen \
-         on (a step of 1.05 × it on B4/G2 gave f_i +16 %; the default's step stays within \
-         0.80-0.89 × it on B4/G2 and the paper's B5/G4): compare one run with a \
-         smaller time.dt or time.safety",
-        limits::approx(at),
-        limits::approx(springs),
-        limits::approx(dt),
-        limits::approx(dt / springs)
-    )
-}
 
 impl ShpbModel {
     /// Build the model of `case` on the specimen `mesh` (axis along y); a bar-loaded case is
@@ -264,72 +158,53 @@ impl ShpbModel {
         case.validate()?;
         case.check_consistency()?;
         let material = built_material(case)?;
-        let density = material.density();
         let symmetry = case.specimen.symmetry;
         let part = crate::mesh::symmetric_part(mesh, symmetry)?;
         let particles =
             Particles::from_mesh(&part.mesh, material.as_ref()).map_err(|(element, source)| {
                 ModelError::Domain { element: part.whole_element(element), source }
             })?;
-        let [lo, hi] = particles.corner_bounds();
-        // The whole specimen's box: the part's mirrored at the planes.
-        let axes = symmetry.mirror_axes();
-        let whole_lo = Vector3::from_fn(|d, _| if axes[d] { -hi[d] } else { lo[d] });
-        let (volume0, height0) = specimen_size(&particles);
-        let size = (volume0 / particles.len() as f64).cbrt();
+        let extent = Extent::of(&particles, symmetry);
         let spacing = Vector3::from(case.grid_spacing()?);
-        let limits = grid_limits(lo, hi);
+        let limits = grid_limits(extent.lo, extent.hi);
         let modulus = material.p_wave_modulus();
-        let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
-        let points = case.contact.points;
-        let grid_limit = spacing.min() / (modulus / density).sqrt();
-        let stiff = case.contact.penalty.value().unwrap_or(modulus * size);
-        check_size(&case.grid_spacing()?, whole_lo, hi, stiff, modulus * size, case)?;
-        let springs = {
-            let mut grid = Grid::new(spacing, limits);
-            let planes = shpb_planes(lo.y, hi.y, 0.0);
-            let ends = (CONTACT_BAND * size, volume0 / height0);
-            nodal_spring_step(&particles, &mut grid, &planes, (points, stiff), ends)
+        let stiff = case.contact.penalty.value().unwrap_or(modulus * extent.size);
+        check_size(
+            &case.grid_spacing()?,
+            extent.whole_lo,
+            extent.hi,
+            stiff,
+            modulus * extent.size,
+            case,
+        )?;
+        let grid_limit = spacing.min() / (modulus / material.density()).sqrt();
+        let stable_dt = StableTimeStep {
+            grid: grid_limit,
+            penalty: penalty_limit(
+                case,
+                &particles,
+                Grid::new(spacing, limits),
+                &extent,
+                stiff,
+                grid_limit,
+            ),
         };
-        let point_limit = points.penalty_time_step(m_min, stiff);
-        let penalty_limit = match case.contact.penalty_bound {
-            PenaltyBound::Nodal => springs.map_or(point_limit, |s| with_grid(s, grid_limit)),
-            PenaltyBound::Points => point_limit,
-        };
-        let stable_dt = StableTimeStep { grid: grid_limit, penalty: penalty_limit };
-        let dt_target = match case.time.dt.value() {
-            Some(dt) if dt > stable_dt.limit() => {
-                return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
-            }
-            Some(dt) => dt,
-            None => stable_dt.step(case.time.safety, points),
-        };
-        let end = case.loading.end_time;
-        check_cost(end, dt_target, particles.len())?;
-        let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
-        let dt = end / n_steps as f64;
-        let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
+        let (n_steps, dt) = time_steps(case, &stable_dt, particles.len())?;
         let bars = bar_loading(case, measured, n_steps)?;
-        let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
-        let planes = shpb_planes(lo.y, hi.y, velocity);
         let n = particles.len();
         let mut grid = Grid::new(spacing, limits);
-        grid.set_mirror(axes);
+        grid.set_mirror(symmetry.mirror_axes());
         let mut solver = Solver::new(particles, grid, material, dt);
-        let mut contact = Contact::new(planes, law, points, size, n);
-        let copies = symmetry.copies();
-        if let Some(bars) = &bars {
-            contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
-            contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
-        }
-        solver.contact = Some(contact);
+        solver.contact =
+            Some(plane_contact(case, &extent, bars.as_ref(), stiff, n, symmetry.copies()));
         let rig = bars.iter().flat_map(|b| b.setup.warnings());
-        let warnings = resolution_warning(size, spacing.min()).into_iter().chain(rig).collect();
+        let warnings =
+            resolution_warning(extent.size, spacing.min()).into_iter().chain(rig).collect();
         Ok(ShpbModel {
             solver,
-            area0: copies * volume0 / height0,
+            area0: symmetry.copies() * extent.volume0 / extent.height0,
             symmetry,
-            height0,
+            height0: extent.height0,
             stable_dt,
             n_steps,
             bars,
@@ -421,18 +296,18 @@ impl ShpbModel {
         let whole = self.symmetry.copies();
         HistoryRow {
             time_s: s.time,
-            f_i_N: whole * normal_force(INCIDENT),
-            f_t_N: whole * normal_force(TRANSMISSION),
-            f_a_N: -self.area0 * sv / v, // Eq. 14, compression positive
+            f_i_n: whole * normal_force(INCIDENT),
+            f_t_n: whole * normal_force(TRANSMISSION),
+            f_a_n: -self.area0 * sv / v, // Eq. 14, compression positive
             displacement_m: self.height0 - height,
             height_m: height,
-            kinetic_energy_J: whole * p.kinetic_energy(),
+            kinetic_energy_j: whole * p.kinetic_energy(),
             max_radius_m: s.corners().map_or_else(|| max_radius(p), placed_max_radius),
-            elastic_energy_J: whole * elastic,
-            plastic_dissipation_J: whole * plastic,
-            contact_energy_J: whole * contact.map_or(0.0, Contact::penalty_energy),
-            mean_temperature_K: p.mean_temperature(),
-            max_temperature_K: p.state.iter().map(|s| s.temperature).fold(f64::NAN, f64::max),
+            elastic_energy_j: whole * elastic,
+            plastic_dissipation_j: whole * plastic,
+            contact_energy_j: whole * contact.map_or(0.0, Contact::penalty_energy),
+            mean_temperature_k: p.mean_temperature(),
+            max_temperature_k: p.state.iter().map(|s| s.temperature).fold(f64::NAN, f64::max),
             bars: self.bars.as_ref().map(|b| b.now),
         }
     }
@@ -596,6 +471,98 @@ pub fn shpb_planes(y_min: f64, y_max: f64, velocity: f64) -> Vec<RigidPlane> {
         velocity: Vector3::new(0.0, vy, 0.0),
     };
     vec![plane(y_min, 1.0, 0.0), plane(y_max, -1.0, -velocity)]
+}
+
+/// The modelled part's extent and size at the start.
+struct Extent {
+    /// Lowest corner of the part's domains, m.
+    lo: Vector3<f64>,
+    /// Highest corner of the part's domains, m.
+    hi: Vector3<f64>,
+    /// Lowest corner of the whole specimen (the part mirrored at its symmetry planes), m.
+    whole_lo: Vector3<f64>,
+    /// The part's volume V0, m³.
+    volume0: f64,
+    /// The specimen's height, m.
+    height0: f64,
+    /// The material-point size: the cube root of the mean domain volume, m.
+    size: f64,
+}
+
+impl Extent {
+    fn of(particles: &Particles, symmetry: Symmetry) -> Extent {
+        let [lo, hi] = particles.corner_bounds();
+        let axes = symmetry.mirror_axes();
+        let whole_lo = Vector3::from_fn(|d, _| if axes[d] { -hi[d] } else { lo[d] });
+        let (volume0, height0) = specimen_size(particles);
+        let size = (volume0 / particles.len() as f64).cbrt();
+        Extent { lo, hi, whole_lo, volume0, height0, size }
+    }
+}
+
+/// The penalty's stable step (`contact.penalty_bound`): the contact springs' bound on the nodal
+/// masses of `grid` with the grid's term `grid_limit` (s), or the lightest point on its spring.
+fn penalty_limit(
+    case: &Case,
+    particles: &Particles,
+    mut grid: Grid,
+    extent: &Extent,
+    stiff: f64,
+    grid_limit: f64,
+) -> f64 {
+    let points = case.contact.points;
+    let m_min = particles.mass.iter().copied().fold(f64::INFINITY, f64::min);
+    let point_limit = points.penalty_time_step(m_min, stiff);
+    match case.contact.penalty_bound {
+        PenaltyBound::Nodal => {
+            let planes = shpb_planes(extent.lo.y, extent.hi.y, 0.0);
+            let ends = (CONTACT_BAND * extent.size, extent.volume0 / extent.height0);
+            let springs = nodal_spring_step(particles, &mut grid, &planes, (points, stiff), ends);
+            springs.map_or(point_limit, |s| with_grid(s, grid_limit))
+        }
+        PenaltyBound::Points => point_limit,
+    }
+}
+
+/// The number of steps and the step (s) that end exactly at `loading.end_time`: the case's
+/// `time.dt` if stable, else the automatic step.
+fn time_steps(
+    case: &Case,
+    stable_dt: &StableTimeStep,
+    points: usize,
+) -> Result<(usize, f64), ModelError> {
+    let dt_target = match case.time.dt.value() {
+        Some(dt) if dt > stable_dt.limit() => {
+            return Err(ModelError::UnstableTimeStep { dt, stable: stable_dt.limit() })
+        }
+        Some(dt) => dt,
+        None => stable_dt.step(case.time.safety, case.contact.points),
+    };
+    let end = case.loading.end_time;
+    check_cost(end, dt_target, points)?;
+    let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    Ok((n_steps, end / n_steps as f64))
+}
+
+/// The penalty contact on the two planes at the specimen's faces: s_i moving at
+/// `loading.velocity`, or both driven by the bars (each a `1 / copies` share of the whole).
+fn plane_contact(
+    case: &Case,
+    extent: &Extent,
+    bars: Option<&BarLoading>,
+    stiff: f64,
+    n: usize,
+    copies: f64,
+) -> Contact {
+    let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
+    let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
+    let planes = shpb_planes(extent.lo.y, extent.hi.y, velocity);
+    let mut contact = Contact::new(planes, law, case.contact.points, extent.size, n);
+    if let Some(bars) = bars {
+        contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
+        contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
+    }
+    contact
 }
 
 /// The region the grid may cover: the specimen's box grown by three times its size each way.
