@@ -51,8 +51,7 @@ fn bad_input_exits_with_2() {
         assert!(!err.is_empty(), "{bad:?} says why");
     }
     // A material file that is missing or holds a bad law or value: exit 2, naming the key.
-    let dir = std::env::temp_dir().join(format!("shpb-bench-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::common::scratch("material");
     let law = dir.join("law.toml");
     std::fs::write(&law, "[material]\nrate_law = \"fast\"\n").unwrap();
     let value = dir.join("value.toml");

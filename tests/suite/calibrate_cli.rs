@@ -1,8 +1,8 @@
 //! `shpb-study calibrate` end to end on the shipped example curve, and its bad-input exits.
 
-use std::path::PathBuf;
 use std::process::Command;
 
+use crate::common::scratch;
 use shpb_study::material::MaterialParams;
 use shpb_study::signal::Table;
 
@@ -11,13 +11,6 @@ fn write_in(dir: &std::path::Path, name: &str, text: &str) -> String {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("shpb_calibrate_cli_{name}_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn calibrate(args: &[&str]) -> (i32, String) {

@@ -1,6 +1,7 @@
 //! Case files: defaults are the paper's case, bad input gives a located error, and `run`
 //! writes its documented outputs.
 
+use crate::common::scratch;
 use shpb_study::mpm::ContactPoints;
 use shpb_study::shpb::case::{AutoOr, Case};
 use shpb_study::study::StudySpec;
@@ -14,13 +15,9 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     path
 }
 
-fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("shpb-case-{name}-{}", std::process::id()))
-}
-
 #[test]
 fn empty_file_is_the_paper_case_with_face_contact_and_paper_studies_use_points() {
-    let dir = tmp("empty");
+    let dir = scratch("empty");
     let empty = Case::from_path(&write(&dir, "empty.toml", "")).expect("empty case");
     let c = &empty;
     assert_eq!((c.specimen.mesh.as_str(), c.grid.preset.as_str()), ("B5", "G4"));
@@ -47,7 +44,7 @@ fn empty_file_is_the_paper_case_with_face_contact_and_paper_studies_use_points()
 
 #[test]
 fn yaml_and_toml_give_the_same_case() {
-    let dir = tmp("yaml");
+    let dir = scratch("yaml");
     let toml = "name = \"x\"\n[contact]\nfriction = 0.3\npenalty = 1e9\n[time]\ndt = \"auto\"\n";
     let yaml = "name: x\ncontact:\n  friction: 0.3\n  penalty: 1.0e9\ntime:\n  dt: auto\n";
     let a = Case::from_path(&write(&dir, "c.toml", toml)).expect("toml");
@@ -59,7 +56,7 @@ fn yaml_and_toml_give_the_same_case() {
 
 #[test]
 fn unknown_key_wrong_type_and_bad_value_are_located_errors() {
-    let dir = tmp("bad");
+    let dir = scratch("bad");
     let unknown =
         write(&dir, "unknown.toml", "name = \"x\"\n[contact]\nfriction = 0.1\nfricton = 0.2\n");
     let msg = Case::from_path(&unknown).expect_err("unknown key").to_string();
@@ -84,7 +81,7 @@ fn shpb_study(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn run_refuses_an_unstable_time_step_with_both_numbers() {
-    let dir = tmp("dt");
+    let dir = scratch("dt");
     let case = write(&dir, "dt.toml", "[specimen]\nmesh = \"B0\"\n[time]\ndt = 1e-6\n");
     let out = shpb_study(&[
         "run",
@@ -99,7 +96,7 @@ fn run_refuses_an_unstable_time_step_with_both_numbers() {
 
 #[test]
 fn run_writes_history_summary_snapshots_and_plot() {
-    let dir = tmp("run");
+    let dir = scratch("run");
     let text = "name = \"tiny\"\n[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n\
                 [loading]\nvelocity = 40.0\nend_time = 8e-6\n[time]\ndt = \"auto\"\n[output]\nsnapshots = 2\n";
     let case = write(&dir, "tiny.toml", text);
@@ -135,7 +132,7 @@ fn run_writes_history_summary_snapshots_and_plot() {
 #[test]
 fn unstable_run_names_its_reason_exits_1_and_keeps_its_outputs() {
     // The plane moves 0.86 mm per step: twice the penetration bound (the point size).
-    let dir = tmp("unstable");
+    let dir = scratch("unstable");
     let text = "[specimen]\nmesh = \"B0\"\n[grid]\npreset = \"G1\"\n[loading]\nvelocity = 1e4\n\
                 end_time = 20e-6\n[time]\ndt = \"auto\"\n";
     let case = write(&dir, "fast.toml", text);

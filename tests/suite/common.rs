@@ -1,6 +1,23 @@
 //! Test helpers: small structured brick meshes, optionally with distorted interior nodes; a
-//! bisection root finder for the independent solutions; whether a SLURM is reachable.
+//! bisection root finder for the independent solutions; an empty folder per test; whether a
+//! SLURM is reachable.
 #![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// An empty folder for one test's files: `target/tmp/<test file>/<name>` (CARGO_TARGET_TMPDIR
+/// and the stem of the calling test file, so names need only be unique within a file), emptied
+/// of whatever an earlier run left there.
+#[track_caller]
+pub fn scratch(name: &str) -> PathBuf {
+    let caller = Path::new(std::panic::Location::caller().file());
+    let file = caller.file_stem().and_then(|s| s.to_str()).unwrap_or("suite");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(file).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir)
+        .unwrap_or_else(|e| panic!("cannot create the scratch folder {}: {e}", dir.display()));
+    dir
+}
 
 /// The structured, optionally distorted box meshes of the library (shared with its CPDI unit
 /// tests, so both check the same bricks).

@@ -311,9 +311,7 @@ fn the_tutorial_runs_as_written() {
     // relative after 3 iterations, 13 runs, about 15 s on 2 cores).
     let blocks = sh_blocks(&repo_file("docs/tutorial.md"));
     assert!(blocks.len() >= 5, "the tutorial's sh blocks: {}", blocks.len());
-    let dir = std::env::temp_dir().join(format!("shpb_tutorial_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let dir = crate::common::scratch("tutorial");
     let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
     std::os::unix::fs::symlink(&studies, dir.join("studies")).expect("studies/ in the folder");
     let bin = Path::new(env!("CARGO_BIN_EXE_shpb-study")).parent().expect("the binary's folder");

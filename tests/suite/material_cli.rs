@@ -10,9 +10,7 @@ fn curve(args: &[&str]) -> (i32, String, String) {
 }
 
 fn temp(name: &str, contents: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("shpb-material-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+    let path = crate::common::scratch(name).join(name);
     std::fs::write(&path, contents).unwrap();
     path
 }

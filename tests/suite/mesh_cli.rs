@@ -21,7 +21,7 @@ fn value(stdout: &str, key: &str) -> f64 {
 
 #[test]
 fn reports_b3_and_writes_vtu() {
-    let vtu = std::env::temp_dir().join(format!("shpb_cli_b3_{}.vtu", std::process::id()));
+    let vtu = crate::common::scratch("b3").join("b3.vtu");
     let (code, out, err) = run(&["B3", "-o", vtu.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     // B3: n = 10, m = 2, L = 15 → 15 · (100 + 80) = 2700 elements, 8 vertices each (Table 2)

@@ -1,7 +1,7 @@
 //! Plots: a PNG with the expected header and size; bad input is an error.
 
+use crate::common::scratch;
 use shpb_study::output::plot::{figure_size, plot_panels, Panel, PlotError, Series, PANEL_SIZE};
-use std::path::PathBuf;
 
 fn panels() -> Vec<Panel> {
     let t: Vec<f64> = (0..=150).map(f64::from).collect();
@@ -32,13 +32,9 @@ fn panels() -> Vec<Panel> {
     ]
 }
 
-fn out(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("shpb_plot_{}_{name}", std::process::id()))
-}
-
 #[test]
 fn png_has_valid_header_and_expected_size() {
-    let path = out("two.png");
+    let path = scratch("png").join("two.png");
     plot_panels(&path, &panels()).unwrap();
     let bytes = std::fs::read(&path).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
@@ -56,7 +52,7 @@ fn png_has_valid_header_and_expected_size() {
 
 #[test]
 fn svg_and_layout() {
-    let path = out("four.svg");
+    let path = scratch("svg").join("four.svg");
     let four: Vec<Panel> = panels().into_iter().cycle().take(4).collect();
     plot_panels(&path, &four).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
@@ -67,6 +63,8 @@ fn svg_and_layout() {
 
 #[test]
 fn bad_input_is_an_error() {
+    let dir = scratch("bad");
+    let out = |name: &str| dir.join(name);
     assert!(matches!(plot_panels(&out("none.png"), &[]), Err(PlotError::NoPanels)));
     let mut p = panels();
     p[0].series[1].y.pop();
@@ -94,7 +92,7 @@ fn marks_bands_notes_and_line_styles_are_drawn() {
     ];
     p.bands = vec![Band { y_min: 10.0, y_max: 20.0, label: "spread".into(), colour: 5 }];
     p.notes = vec!["a note under the title".into()];
-    let path = out("styles.png");
+    let path = scratch("styles").join("styles.png");
     plot_panels(&path, &[p]).unwrap();
     let img = image::open(&path).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), figure_size(1));

@@ -1,16 +1,10 @@
 //! VTU / PVD files are well-formed XML with counts that agree with each other and the input.
 
+use crate::common::scratch;
 use shpb_study::mesh::{cylinder, CylinderDivisions};
 use shpb_study::output::vtu::{
     pvd_xml, write_pvd, write_vtu, DataArray, VtuFormat, VtuPiece, VTK_HEXAHEDRON,
 };
-use std::path::PathBuf;
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("shpb_vtu_{name}_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn numbers(node: roxmltree::Node) -> Vec<f64> {
     node.text().unwrap_or("").split_whitespace().map(|t| t.parse().unwrap()).collect()
@@ -38,7 +32,7 @@ fn piece() -> VtuPiece {
 #[test]
 fn vtu_is_well_formed_with_consistent_counts() {
     let p = piece();
-    let dir = temp_dir("counts");
+    let dir = scratch("counts");
     let path = dir.join("mesh.vtu");
     write_vtu(&path, &p, VtuFormat::Ascii).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
@@ -79,7 +73,7 @@ fn vtu_is_well_formed_with_consistent_counts() {
 
 #[test]
 fn inconsistent_pieces_are_errors_and_write_nothing() {
-    let dir = temp_dir("bad");
+    let dir = scratch("bad");
     let path = dir.join("bad.vtu");
     let mut p = piece();
     p.cell_data[0].values.pop();
@@ -101,7 +95,7 @@ fn inconsistent_pieces_are_errors_and_write_nothing() {
 
 #[test]
 fn pvd_references_the_snapshots() {
-    let dir = temp_dir("pvd");
+    let dir = scratch("pvd");
     let p = piece();
     let entries: Vec<(f64, String)> =
         (0..3).map(|k| (k as f64 * 5e-9, format!("snap_{k:04}.vtu"))).collect();

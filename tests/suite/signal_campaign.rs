@@ -1,20 +1,14 @@
 //! `shpb-study analyze` on a test campaign (a folder or glob of records) and on records as labs
 //! store them (other delimiters, time in µs, named columns); bad input exits with 2.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use polars::prelude::*;
 use shpb_study::signal::synthetic::{gauge_signals, Loading};
 use shpb_study::signal::{GaugeSignals, Setup, Table};
 
 use super::signal_cli::analyze;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shpb_campaign_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use crate::common::scratch;
 
 /// Three shots: plateau strain rate (1/s) and saturation stress σ_s (Pa) of the known law
 /// σ = σ_s tanh(E ε / σ_s) + h ε.

@@ -1,16 +1,11 @@
 //! `shpb-study analyze` end to end: writes the documented columns, and bad input exits with 2.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
+use crate::common::scratch;
 use shpb_study::signal::synthetic::{gauge_signals, Loading};
 use shpb_study::signal::{Setup, Table};
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shpb_signal_cli_{name}_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn write_signals(path: &Path) {
     let loading = Loading { strain_rate: 2000.0, rise_time: 10e-6, duration: 100e-6 };

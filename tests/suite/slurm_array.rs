@@ -3,9 +3,10 @@
 //! (the solver is deterministic for a given thread count). In CI (CI=true) a SLURM that cannot be
 //! reached fails the test; elsewhere the test is skipped with the reason printed.
 
+use crate::common::scratch;
 use polars::prelude::*;
 use shpb_study::study::{CONVERGENCE_PLOT, FORCES_PLOT, REPORT_FILE};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
@@ -76,18 +77,12 @@ fn summary_without_wall(dir: &Path) -> DataFrame {
     read_parquet(&dir.join("summary.parquet")).drop("wall_s").unwrap()
 }
 
-fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shpb-slurm-array-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
 #[test]
 fn quick_study_on_a_slurm_array_equals_the_local_sweep() {
     if !crate::common::slurm_available() {
         return;
     }
-    let (local, slurm) = (fresh("local"), fresh("slurm"));
+    let (local, slurm) = (scratch("local"), scratch("slurm"));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()).to_string();
     let swept = shpb(&["sweep", QUICK, "-o", local.to_str().unwrap(), "-j", &cores]);
     // Each array task gets as many CPUs (threads) as a case of the local sweep had.

@@ -11,17 +11,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use crate::common::{shpb_study, slurm_available};
+use crate::common::{scratch, shpb_study, slurm_available};
 
 /// Table 1's y0, Pa.
 const Y0: f64 = 625.95e6;
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("slurm_fit_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The fast case (B0 on G1, 20 µs at 40 m/s, μ = 0.1, Table 1's law but y0 = `y0`).
 fn case_text(name: &str, y0: f64) -> String {
@@ -75,7 +68,7 @@ fn a_campaign_fitted_on_slurm_equals_the_same_fit_run_here() {
     if !slurm_available() {
         return;
     }
-    let dir = fresh_dir("same");
+    let dir = scratch("same");
     let file = campaign(&dir);
     // One run at a time here gets every core; each SLURM task gets as many CPUs.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()).to_string();
@@ -115,7 +108,7 @@ fn a_campaign_fitted_on_slurm_equals_the_same_fit_run_here() {
 
 #[test]
 fn bad_slurm_options_exit_2_before_anything_is_read_or_run() {
-    let dir = fresh_dir("bad");
+    let dir = scratch("bad");
     let out = dir.join("out");
     let missing = dir.join("no-such-campaign.toml");
     let campaign = missing.to_str().unwrap();
@@ -150,7 +143,7 @@ fn task_i_of_a_round_runs_the_case_file_of_row_i_in_its_own_folder() {
     use shpb_study::shpb::Case;
     use shpb_study::study::slurm::{write_round, RoundInputs, SlurmOptions};
     use shpb_study::study::StudyCase;
-    let dir = fresh_dir("round script");
+    let dir = scratch("round script");
     // A stand-in for shpb-study that says how it was called.
     let exe = dir.join("fake shpb-study");
     std::fs::write(&exe, "#!/bin/sh\necho \"threads=$RAYON_NUM_THREADS $*\"\n").unwrap();

@@ -1,7 +1,8 @@
 //! `sweep --slurm --no-submit`, `run-case` and the plan helpers, without a SLURM cluster.
 
+use crate::common::scratch;
 use shpb_study::study::slurm::{case_id_at, parse_job_id, SlurmOptions};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 const EXE: &str = env!("CARGO_BIN_EXE_shpb-study");
@@ -18,12 +19,6 @@ fn shpb(args: &[&str]) -> Output {
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shpb-slurm-script-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
 }
 
 /// The case ids `sweep --dry-run` prints, in expansion order.
@@ -46,7 +41,7 @@ fn write_plan(out: &Path, extra: &[&str]) -> Output {
 
 #[test]
 fn no_submit_writes_the_case_list_and_both_scripts() {
-    let out = temp_dir("plan");
+    let out = scratch("plan");
     let run = write_plan(
         &out,
         &[
@@ -91,7 +86,7 @@ fn no_submit_writes_the_case_list_and_both_scripts() {
 
 #[test]
 fn bad_slurm_flags_are_bad_input() {
-    let out = temp_dir("flags");
+    let out = scratch("flags");
     for (flags, named) in [
         (vec!["--time", "90:00"], "--time"),
         (vec!["--time", "01:75:00"], "--time"),
@@ -111,7 +106,7 @@ fn bad_slurm_flags_are_bad_input() {
 
 #[test]
 fn run_case_needs_an_index_in_range() {
-    let out = temp_dir("index");
+    let out = scratch("index");
     let o = out.to_str().unwrap();
     let run = shpb(&["run-case", QUICK, "-o", o]);
     assert_eq!(run.status.code(), Some(2));
@@ -135,7 +130,7 @@ fn run_case_needs_an_index_in_range() {
 
 #[test]
 fn run_case_refuses_a_plan_the_study_no_longer_matches() {
-    let out = temp_dir("stale");
+    let out = scratch("stale");
     assert!(write_plan(&out, &[]).status.success());
     let tsv_path = out.join("slurm/cases.tsv");
     let tsv = std::fs::read_to_string(&tsv_path).unwrap();

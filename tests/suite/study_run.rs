@@ -1,6 +1,7 @@
 //! Orchestration of a study with a small fake runner (the engine never knows how a case is
 //! simulated): resume after a kill, failure isolation, and the tables read back with polars.
 
+use crate::common::scratch;
 use polars::prelude::*;
 use shpb_study::output::atomic_write;
 use shpb_study::shpb::{Case, Progress, RunStatus, RunSummary, HISTORY_COLUMNS};
@@ -109,12 +110,6 @@ fn study_cases() -> Vec<StudyCase> {
     expand(&study_spec()).unwrap()
 }
 
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
 fn read_parquet(path: &Path) -> DataFrame {
     ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap()
 }
@@ -125,7 +120,7 @@ fn opts(jobs: usize) -> RunOptions {
 
 #[test]
 fn a_failing_case_is_recorded_and_the_others_succeed() {
-    let out = fresh_dir("study_run_failure");
+    let out = scratch("study_run_failure");
     let cases = study_cases();
     assert_eq!(cases.len(), 7);
     let report = run_study(&study_spec(), &cases, &out, &FakeRunner::new(None), &opts(2)).unwrap();
@@ -151,7 +146,7 @@ fn a_panicking_runner_fails_only_its_case() {
             self.0.run(case, dir, progress)
         }
     }
-    let out = fresh_dir("study_run_panic");
+    let out = scratch("study_run_panic");
     let cases = study_cases();
     let report =
         run_study(&study_spec(), &cases, &out, &Panicky(FakeRunner::new(None)), &opts(2)).unwrap();
@@ -165,7 +160,7 @@ fn a_panicking_runner_fails_only_its_case() {
 
 #[test]
 fn tables_read_back_with_the_documented_columns_and_types() {
-    let out = fresh_dir("study_run_tables");
+    let out = scratch("study_run_tables");
     let cases = study_cases();
     run_study(&study_spec(), &cases, &out, &FakeRunner::new(None), &opts(2)).unwrap();
     let summary = read_parquet(&out.join("summary.parquet"));
@@ -248,10 +243,10 @@ fn resume_after_a_kill_matches_an_uninterrupted_run() {
         unreachable!("the fake runner aborts the process");
     }
     let cases = study_cases();
-    let reference = fresh_dir("study_run_reference");
+    let reference = scratch("study_run_reference");
     run_study(&study_spec(), &cases, &reference, &FakeRunner::new(None), &opts(2)).unwrap();
 
-    let killed = fresh_dir("study_run_killed");
+    let killed = scratch("study_run_killed");
     // The child runs only this test, by its name in the suite crate (module path included).
     let status = std::process::Command::new(std::env::current_exe().unwrap())
         .args(["study_run::resume_after_a_kill_matches_an_uninterrupted_run", "--exact"])
@@ -316,7 +311,7 @@ fn a_one_axis_study_plots_the_final_forces_against_its_axis() {
     let spec =
         StudySpec::from_text(text, &PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("one.toml"))
             .unwrap();
-    let out = fresh_dir("study_run_one_axis");
+    let out = scratch("study_run_one_axis");
     run_study(&spec, &expand(&spec).unwrap(), &out, &FakeRunner::new(None), &opts(2)).unwrap();
     for plot in ["forces.png", "final_forces.png"] {
         let bytes = std::fs::read(out.join(plot)).unwrap();

@@ -16,7 +16,7 @@ use shpb_study::study::{case_id, expand, run_study, CaseRunner, RunOptions, Stud
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use crate::common::shpb_study;
+use crate::common::{scratch, shpb_study};
 
 /// A frictionless bar-loaded case on `mesh` / `grid` for `end_time` s, dt "auto".
 fn bar_case(mesh: &str, grid: &str, end_time: f64) -> Case {
@@ -44,13 +44,6 @@ fn run(case: &Case) -> (ShpbModel, Vec<HistoryRow>) {
 /// Impedance ρ c A of a rod, N·s/m, written out.
 fn impedance(youngs_modulus: f64, density: f64, diameter: f64) -> f64 {
     (youngs_modulus * density).sqrt() * std::f64::consts::PI * diameter * diameter / 4.0
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shpb_virtual_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
 }
 
 fn column(table: &Table, name: &str) -> Vec<f64> {
