@@ -3,6 +3,7 @@
 //! the two surface forces equilibrate; the time step does not change the answer.
 
 use nalgebra::Matrix3;
+use rayon::prelude::*;
 use shpb_study::material::{
     uniaxial_curve, MaterialParams, RateLaw, RateMeasure, ThermalLaw, UniaxialLoading,
 };
@@ -70,15 +71,6 @@ struct Deviations {
     temperature: f64,
 }
 
-/// Frictionless compression of `mesh` on G3 for 70 µs with contact on `points`, compared with
-/// the homogeneous uniaxial-stress J2 solution at the specimen's mean axial stretch.
-fn frictionless_deviations(mesh: &str, points: ContactPoints) -> Deviations {
-    let mut case = small_case(0.0, 70e-6);
-    case.specimen.mesh = mesh.into();
-    case.contact.points = points;
-    deviations_from_homogeneous(&case).0
-}
-
 /// A frictionless `case` against the homogeneous uniaxial-stress solution at the specimen's
 /// mean axial stretch, driven as the planes drive it, at the constant engineering strain rate
 /// `v / l0`, from the case's initial temperature (both matter only for a rate- or
@@ -141,56 +133,11 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
     (d, samples.into_iter().map(|s| s.0).collect())
 }
 
-#[test]
-fn frictionless_compression_follows_the_homogeneous_j2_solution() {
-    // Contact on the material points (the paper). B3 (2700 points) on G3: the deficit of the
-    // mean stress below the homogeneous solution is a particle-discretisation effect that
-    // shrinks with refinement (measured worst: B1 3.1 %, B3 1.4 %; it does not depend on the
-    // grid or the loading rate). The points in contact sit half an element inside the faces,
-    // so the discrete equilibrium (virtual work with a linear test field, exact for CPDI)
-    // gives f = Σ σ v / H with H the distance of the planes: f_i = σ V / H, not σ A.
-    let d = frictionless_deviations("B3", ContactPoints::MaterialPoints);
-    assert!(d.f_a < 0.02, "f_a deviates {}", d.f_a);
-    assert!(d.f_i_volume < 0.02, "f_i deviates {}", d.f_i_volume);
-    assert!(d.f_i_area > 0.04, "f_i unexpectedly equals σA ({})", d.f_i_area);
-    assert!(d.equilibrium < 0.02, "f_i and f_t differ by {}", d.equilibrium);
-    assert!(d.lateral < 0.05, "lateral stretch deviates {}", d.lateral);
-}
-
-#[test]
-fn face_and_corner_contact_give_f_i_equal_to_sigma_times_area() {
-    // Contact on the domains' face centres (the default) or on their CPDI corners: the planes
-    // act on the specimen's faces, so V / H = A and f_i = σ A of the homogeneous solution, and
-    // the end layers are loaded at the faces, so even B1 on G3 meets 1 % (measured, corners:
-    // f_a 0.05 %, f_i 0.3 %, f_i − f_t 0.4 %). The mean temperature of the adiabatic heating
-    // follows the homogeneous β∫y dα/(ρ c_p) within 2 % (measured 0.2 %).
-    for points in [ContactPoints::Faces, ContactPoints::Corners] {
-        let d = frictionless_deviations("B1", points);
-        eprintln!("{points:?}: {d:?}");
-        assert!(d.f_a < 0.01, "{points:?}: f_a deviates {}", d.f_a);
-        assert!(
-            d.temperature < 0.02,
-            "{points:?}: the mean temperature rise deviates {}",
-            d.temperature
-        );
-        assert!(d.f_i_area < 0.01, "{points:?}: f_i deviates from σA by {}", d.f_i_area);
-        assert!(d.equilibrium < 0.01, "{points:?}: f_i and f_t differ by {}", d.equilibrium);
-        assert!(d.lateral < 0.05, "{points:?}: lateral stretch deviates {}", d.lateral);
-    }
-}
-
-#[test]
-fn a_quarter_model_follows_the_homogeneous_solution_as_the_whole_does() {
-    // The same check as above on a quarter of B1 (specimen.symmetry = "quarter"): the forces
-    // are the whole specimen's (4 × the quarter's), f_a with the whole A0.
+/// A frictionless case of the table below: B1 on G3 for 70 µs with contact on `points`.
+fn frictionless(points: ContactPoints) -> Case {
     let mut case = small_case(0.0, 70e-6);
-    case.contact.points = ContactPoints::Faces;
-    case.specimen.symmetry = shpb_study::mesh::Symmetry::Quarter;
-    let d = deviations_from_homogeneous(&case).0;
-    assert!(d.f_a < 0.01, "f_a deviates {}", d.f_a);
-    assert!(d.f_i_area < 0.01, "f_i deviates from σA by {}", d.f_i_area);
-    assert!(d.equilibrium < 0.01, "f_i and f_t differ by {}", d.equilibrium);
-    assert!(d.lateral < 0.05, "lateral stretch deviates {}", d.lateral);
+    case.contact.points = points;
+    case
 }
 
 /// The paper's hardening with a Johnson–Cook rate factor (C = 0.1 above 1 1/s) and
@@ -212,6 +159,107 @@ fn rate_case(velocity: f64, temperature: f64) -> Case {
     case
 }
 
+/// What f_i of a frictionless run equals: σ V / H when the planes act on the material points
+/// (half an element inside the faces: the discrete equilibrium, virtual work with a linear test
+/// field, exact for CPDI, gives f = Σ σ v / H with H the distance of the planes), σ A of the
+/// homogeneous solution when they act on the specimen's faces (face centres or CPDI corners,
+/// where V / H = A).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ForceOn {
+    VolumeOverHeight,
+    Area,
+}
+
+/// One frictionless compression and the largest relative deviations from the homogeneous
+/// solution it may show (`Deviations`' fields; f_i against `force_on`).
+struct Compression {
+    name: &'static str,
+    case: Case,
+    force_on: ForceOn,
+    f_a: f64,
+    f_i: f64,
+    equilibrium: f64,
+    lateral: f64,
+    temperature: f64,
+}
+
+/// The frictionless compressions, each against the homogeneous uniaxial-stress J2 solution at
+/// its mean axial stretch, rate and temperature.
+fn compressions() -> Vec<Compression> {
+    let mut points = frictionless(ContactPoints::MaterialPoints);
+    points.specimen.mesh = "B3".into();
+    let mut quarter = frictionless(ContactPoints::Faces);
+    quarter.specimen.symmetry = shpb_study::mesh::Symmetry::Quarter;
+    let row = |name, case, force_on, [f_a, f_i, equilibrium, lateral, temperature]: [f64; 5]| {
+        Compression { name, case, force_on, f_a, f_i, equilibrium, lateral, temperature }
+    };
+    // Bounds in the order f_a, f_i, f_i − f_t, lateral stretch, temperature rise; about 10 × the
+    // measured deviation unless a comment says otherwise.
+    use ForceOn::{Area, VolumeOverHeight};
+    // Faces, corners and the quarter measured (worst of the three): f_a 0.04 %, f_i 0.24 %,
+    // f_i − f_t 0.40 %, lateral 0.02 %, temperature 0.20 %; f_i, f_i − f_t and the
+    // temperature keep bounds below 10 ×.
+    let faces = [0.004, 0.01, 0.01, 0.002, 0.02];
+    // The rate rows measured (worst of the three, at 21.3 m/s): f_a 0.16 %, f_i 0.20 %,
+    // f_i − f_t 0.04 %, lateral 0.09 %, temperature 0.41 %; f_a, f_i and the temperature
+    // keep bounds below 10 ×.
+    let rates = [0.01, 0.01, 0.004, 0.009, 0.02];
+    vec![
+        // Contact on the material points (the paper), B3 (2700 points): the deficit of the mean
+        // stress below the homogeneous solution is a particle-discretisation effect that shrinks
+        // with refinement (measured worst: B1 3.1 %, B3 1.43 % for f_a, 1.45 % for f_i, 2.0 %
+        // for the temperature rise, the same deficit; f_i − f_t 0.10 %, lateral 0.15 %). It does
+        // not depend on the grid or the loading rate, so f_a, f_i and the temperature are bounded
+        // just above it.
+        row("B3, material points", points, VolumeOverHeight, [0.02, 0.02, 0.01, 0.015, 0.03]),
+        // Contact on the faces or corners loads the end layers at the faces, so even B1 follows
+        // the homogeneous solution closely.
+        row("B1, faces", frictionless(ContactPoints::Faces), Area, faces),
+        row("B1, corners", frictionless(ContactPoints::Corners), Area, faces),
+        // A quarter of B1 (specimen.symmetry = "quarter"): the forces are the whole specimen's
+        // (4 × the quarter's), f_a with the whole A0.
+        row("B1 quarter, faces", quarter, Area, faces),
+        // The rate and thermal law at two incident velocities and heated (corner contact, up to
+        // 16 % compression).
+        row("cold, 10.6 m/s", rate_case(10.6476, 293.15), Area, rates),
+        row("cold, 21.3 m/s", rate_case(2.0 * 10.6476, 293.15), Area, rates),
+        row("heated to 873 K, 10.6 m/s", rate_case(10.6476, 873.15), Area, rates),
+    ]
+}
+
+#[test]
+fn frictionless_compression_follows_the_homogeneous_j2_solution() {
+    // The runs are independent: all at once, each on the shared pool.
+    let table = compressions();
+    let runs: Vec<(Deviations, Vec<HistoryRow>)> =
+        table.par_iter().map(|c| deviations_from_homogeneous(&c.case)).collect();
+    let mut failed = Vec::new();
+    for (c, (d, _)) in table.iter().zip(&runs) {
+        let f_i = match c.force_on {
+            ForceOn::VolumeOverHeight => d.f_i_volume,
+            ForceOn::Area => d.f_i_area,
+        };
+        let checks = [
+            ("|f_a/σA0 - 1|", d.f_a, c.f_a),
+            ("f_i against its reference", f_i, c.f_i),
+            ("|f_i - f_t|/f_i", d.equilibrium, c.equilibrium),
+            ("lateral stretch", d.lateral, c.lateral),
+            ("mean temperature rise", d.temperature, c.temperature),
+        ];
+        for (what, value, bound) in checks {
+            if value.is_nan() || value >= bound {
+                failed.push(format!("{}: {what} deviates {value:.5} (bound {bound})", c.name));
+            }
+        }
+        // On the material points f_i is σ V / H, measurably not σ A.
+        if c.force_on == ForceOn::VolumeOverHeight && d.f_i_area <= 0.04 {
+            failed.push(format!("{}: f_i unexpectedly equals σA ({:.5})", c.name, d.f_i_area));
+        }
+    }
+    assert!(failed.is_empty(), "{}", failed.join("\n"));
+    rate_and_temperature_show_in_f_a_as_the_homogeneous_solution_predicts(&table, &runs);
+}
+
 /// `field` at the axial engineering strain `strain` (linear interpolation in the history of a
 /// specimen of height `height0`, m).
 fn at_strain(rows: &[HistoryRow], height0: f64, strain: f64, field: fn(&HistoryRow) -> f64) -> f64 {
@@ -224,47 +272,39 @@ fn at_strain(rows: &[HistoryRow], height0: f64, strain: f64, field: fn(&HistoryR
     field(a) + (field(b) - field(a)) * (strain - eng(a)) / (eng(b) - eng(a))
 }
 
-#[test]
-fn rate_and_temperature_show_in_f_a_as_the_homogeneous_solution_predicts() {
-    // Each run follows the homogeneous solution at its rate and temperature within 1 % (as the
-    // paper's law does with corner contact; measured ≤ 0.3 % for f_a, ≤ 0.5 % for f_i, ≤ 0.5 %
-    // for the mean temperature rise), so the rate effect between two incident velocities and
-    // the softening of a heated specimen are those of the law (measured: f_a ratio 1.0364
-    // against 1.0363 homogeneous, 0.6232 against 0.6225).
-    let cases = [
-        ("cold, 10.6 m/s", rate_case(10.6476, 293.15)),
-        ("cold, 21.3 m/s", rate_case(2.0 * 10.6476, 293.15)),
-        ("heated to 873 K, 10.6 m/s", rate_case(10.6476, 873.15)),
+/// The rate effect between two incident velocities and the softening of a heated specimen in
+/// f_a are those of the law (measured: f_a ratio 1.0364 against 1.0363 homogeneous, 0.6232
+/// against 0.6225; bounds 0.002 and 0.005), from the three rate rows of the table.
+fn rate_and_temperature_show_in_f_a_as_the_homogeneous_solution_predicts(
+    table: &[Compression],
+    runs: &[(Deviations, Vec<HistoryRow>)],
+) {
+    let history = |name: &str| {
+        let k = table.iter().position(|c| c.name == name).expect("a row of the table");
+        &runs[k].1
+    };
+    let histories = [
+        history("cold, 10.6 m/s"),
+        history("cold, 21.3 m/s"),
+        history("heated to 873 K, 10.6 m/s"),
     ];
-    let mut histories = Vec::new();
-    for (name, case) in &cases {
-        let (d, rows) = deviations_from_homogeneous(case);
-        assert!(d.f_a < 0.01, "{name}: f_a deviates {}", d.f_a);
-        assert!(d.f_i_area < 0.01, "{name}: f_i deviates from σA by {}", d.f_i_area);
-        assert!(
-            d.temperature < 0.02,
-            "{name}: the mean temperature rise deviates {}",
-            d.temperature
-        );
-        histories.push(rows);
-    }
     // The effects themselves, at 15 % engineering strain (f_a averaged over ±0.5 % strain).
     let force = |k: usize| {
-        let rows = &histories[k];
+        let rows = histories[k];
         (0..=10)
             .map(|i| at_strain(rows, 4e-3, 0.145 + 0.001 * f64::from(i), |r| r.f_a_N))
             .sum::<f64>()
             / 11.0
     };
     let (slow, fast, hot) = (force(0), force(1), force(2));
-    let law = cases[0].1.material.principal_law().unwrap();
+    let law = rate_case(10.6476, 293.15).material.principal_law().expect("law");
     let sigma = |velocity: f64, temperature: f64| {
         let loading = UniaxialLoading {
             strain_rate: Some(velocity / 4e-3),
             rate_measure: RateMeasure::Engineering,
             initial_temperature: temperature,
         };
-        uniaxial_curve(&law, &[0.15], &loading).unwrap()[0].stress_true_Pa
+        uniaxial_curve(&law, &[0.15], &loading).expect("driver")[0].stress_true_Pa
     };
     let rate_effect = (fast / slow, sigma(2.0 * 10.6476, 293.15) / sigma(10.6476, 293.15));
     let softening = (hot / slow, sigma(10.6476, 873.15) / sigma(10.6476, 293.15));
@@ -273,7 +313,7 @@ fn rate_and_temperature_show_in_f_a_as_the_homogeneous_solution_predicts() {
          rate effect {:.4} (homogeneous {:.4}), softening {:.4} (homogeneous {:.4})",
         rate_effect.0, rate_effect.1, softening.0, softening.1
     );
-    assert!(rate_effect.0 > 1.03 && (rate_effect.0 - rate_effect.1).abs() < 0.005);
+    assert!(rate_effect.0 > 1.03 && (rate_effect.0 - rate_effect.1).abs() < 0.002);
     assert!(softening.0 < 0.8 && (softening.0 - softening.1).abs() < 0.005);
 }
 
@@ -314,24 +354,74 @@ fn barrel_ratio(m: &ShpbModel) -> f64 {
     radius_in(0.45, 0.55) / radius_in(0.0, 0.1).max(radius_in(0.9, 1.0))
 }
 
+/// The specimen's volume V (m³) and the planes' distance H (m) at the end of `m`'s run.
+fn volume_and_height(m: &ShpbModel) -> (f64, f64) {
+    let p = &m.solver.particles;
+    let volume = m.symmetry.copies() * (0..p.len()).map(|i| p.volume(i)).sum::<f64>();
+    (volume, m.record().height_m)
+}
+
+/// f_i (N) of the homogeneous uniaxial-stress J2 solution at `m`'s mean axial stretch, with the
+/// contact on the material points: σ V / H (see `ForceOn`).
+fn homogeneous_f_i(case: &Case, m: &ShpbModel) -> f64 {
+    let law = case.material.principal_law().expect("law");
+    let loading = UniaxialLoading {
+        strain_rate: Some(case.loading.velocity / m.height0),
+        rate_measure: RateMeasure::Engineering,
+        initial_temperature: case.material.initial_temperature,
+    };
+    let strain = 1.0 - mean_f(m)[(1, 1)];
+    let sigma = uniaxial_curve(&law, &[strain], &loading).expect("driver")[0].stress_true_Pa;
+    let (volume, height) = volume_and_height(m);
+    sigma * volume / height
+}
+
 #[test]
 fn friction_raises_the_force_and_barrels_the_specimen() {
     // The paper's 150 µs on B1/G3, dt = "auto"; f_i averaged over the last 5 µs.
-    let results: Vec<(f64, f64, f64)> = [0.0, 0.05, 0.35]
+    let results: Vec<(f64, f64, f64, ShpbModel)> = [0.0, 0.05, 0.35]
         .iter()
         .map(|&mu| {
             let (rows, m) = run_tail(&small_case(mu, 150e-6), 5e-6);
-            (mu, mean(&rows, |r| r.f_i_N), barrel_ratio(&m))
+            (mu, mean(&rows, |r| r.f_i_N), barrel_ratio(&m), m)
         })
         .collect();
-    for (mu, f_i, barrel) in &results {
+    for (mu, f_i, barrel, _) in &results {
         eprintln!("μ = {mu}: f_i = {f_i:.1} N, mid-height / face radius = {barrel:.4}");
     }
-    let [(_, f0, b0), (_, f_low, b_low), (_, f_high, b_high)] = results[..] else { unreachable!() };
+    let [(_, f0, b0, ref m0), (_, f_low, b_low, ref m_low), (_, f_high, b_high, _)] = results[..]
+    else {
+        unreachable!()
+    };
+    // Without friction, f_i is the homogeneous solution's σ V / H at the end (40 % compression).
+    let homogeneous = homogeneous_f_i(&small_case(0.0, 150e-6), m0);
+    // Slab analysis of upsetting with Coulomb friction on both faces (Siebel): the mean pressure
+    // rises by 2 μ r / (3 H) over the flow stress, r the radius of the cylinder of volume V and
+    // height H.
+    let (volume, height) = volume_and_height(m_low);
+    let radius = (volume / (std::f64::consts::PI * height)).sqrt();
+    let slab = 2.0 * 0.05 * radius / (3.0 * height);
+    let rise = f_low / f0 - 1.0;
+    eprintln!(
+        "μ = 0: f_i / (σV/H) = {:.4}; μ = 0.05: f_i rises {rise:.4}, the slab estimate {slab:.4} \
+         (ratio {:.3})",
+        f0 / homogeneous,
+        rise / slab
+    );
     assert!(
         f_high > f_low && f_low >= f0 * 0.999,
         "f_i does not grow with μ: {f0} {f_low} {f_high}"
     );
+    // Measured f_i / (σV/H) = 0.962 without friction: the particle-discretisation deficit of
+    // B1 (3.1 % at 70 µs in the table above), grown at 40 % compression.
+    assert!(
+        f0 < homogeneous && f0 > 0.95 * homogeneous,
+        "μ = 0: f_i {f0} N against σV/H = {homogeneous} N"
+    );
+    // Measured: the rise at μ = 0.05 is 0.572 of the slab estimate. The points in contact sit
+    // half an element inside the faces, so the friction holds back less than a face would;
+    // the band is ± 0.12 around the measured ratio.
+    assert!(rise / slab > 0.45 && rise / slab < 0.7, "rise {rise} against the slab's {slab}");
     // Friction holds the faces back: the barrel grows with μ. Even at μ = 0 the faces spread
     // less than the middle (measured ratio 1.08 on B1): the contact acts on the material points,
     // half an element inside the faces, so the end layers carry less load and flow less (the
