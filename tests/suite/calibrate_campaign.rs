@@ -1,12 +1,12 @@
-//! A campaign fitted through the model (`calibrate --campaign`): three bar-loaded shots of a B1
-//! specimen on G2 at strikers of 12, 17.6 and 24 m/s (a Johnson–Cook rate law, μ = 0.12), made by
+//! A campaign fitted through the model (`calibrate --campaign`): three bar-loaded shots of a B0
+//! specimen on G1 at strikers of 12, 17.6 and 24 m/s (a Johnson–Cook rate law, μ = 0.12), made by
 //! the tool itself, with 2e-6 strain noise and a trigger delay of a few µs each, and a
 //! quasi-static curve at 1e-3 1/s with 5 MPa noise drawn from the same law. The fit starts 15–30 %
 //! away and must recover the law, the friction and the delays within their standard errors; a
 //! record made with contact on the material points, fitted with face contact, must end with the
 //! verdict that the model cannot explain it (exit 1); bad campaign files exit 2 before any run.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use shpb_study::calibrate::objective::curve_stress;
 use shpb_study::calibrate::{Curve, CurveKind};
@@ -14,12 +14,12 @@ use shpb_study::output::csv;
 use shpb_study::shpb::{run_case, Case};
 use shpb_study::signal::Table;
 
-use crate::common::{fake_run, lcg, shpb_study};
+use crate::common::{fake_run, lcg, scratch, shpb_study};
 
 /// The truth's law and friction, and the rig's shot of striker `velocity` (m/s).
 fn shot_case(velocity: f64, friction: f64, contact_points: &str) -> String {
     format!(
-        "name = \"shot\"\nspecimen = {{ mesh = \"B1\" }}\ngrid = {{ preset = \"G2\" }}\n\
+        "name = \"shot\"\nspecimen = {{ mesh = \"B0\" }}\ngrid = {{ preset = \"G1\" }}\n\
          contact = {{ friction = {friction}, points = \"{contact_points}\" }}\n\
          time = {{ dt = \"auto\" }}\noutput = {{ snapshots = 0 }}\n\
          [material]\nrate_law = \"johnson_cook\"\nreference_strain_rate = 1e-3\n{}\n\
@@ -42,13 +42,6 @@ const STRIKERS: [f64; 3] = [12.0, 17.6, 24.0];
 /// The trigger delays of the three records, s.
 const DELAYS: [f64; 3] = [1.5e-6, -2.0e-6, 2.5e-6];
 const GAUGE_NOISE: f64 = 2e-6;
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("campaign_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A normal deviate (Box–Muller on the fixed sequence of `lcg`).
 fn gaussian(seed: &mut u64) -> f64 {
@@ -117,7 +110,7 @@ struct UncertaintyToml {
 
 #[test]
 fn a_campaign_of_three_shots_and_a_curve_recovers_the_rate_law_friction_and_delays() {
-    let dir = fresh_dir("three");
+    let dir = scratch("three");
     let mut shots = String::new();
     let mut truth = None;
     for (k, (&v, &delay)) in STRIKERS.iter().zip(&DELAYS).enumerate() {
@@ -157,12 +150,12 @@ fn a_campaign_of_three_shots_and_a_curve_recovers_the_rate_law_friction_and_dela
         .collect();
     exact.push(("friction".into(), 0.12));
     exact.extend(DELAYS.iter().enumerate().map(|(k, d)| (format!("time_offset@v{k}"), *d)));
-    // Measured (2 cores, -j 2): y0 −0.18 %, y_inf −0.01 %, h +0.33 %, eta +0.89 %, C −0.29 %,
-    // μ +0.0013, delays within 3 ns, every one within 2.7 standard errors; the bounds are
-    // about 10 × those errors.
+    // Measured (2 cores, -j 2): y0 −0.19 %, y_inf −0.06 %, h +0.74 %, eta +0.88 %, C +0.61 %,
+    // μ −0.0045, delays within 2.8 ns, every one within 2.75 standard errors. The bounds of y0,
+    // y_inf and eta are about 10 × those errors; h, C, μ and the delays keep tighter bounds.
     let tolerance = |name: &str| match name {
         "y0" => 0.02,
-        "y_inf" => 0.01,
+        "y_inf" => 0.006,
         "h" => 0.03,
         "eta" => 0.09,
         "C" => 0.03,
@@ -194,7 +187,7 @@ fn a_campaign_of_three_shots_and_a_curve_recovers_the_rate_law_friction_and_dela
 fn a_point_contact_record_fitted_with_face_contact_ends_with_the_verdict_and_exit_1() {
     // The record of the 17.6 m/s shot made with the paper's contact on the material points
     // (10–14 % more f_i than face contact), fitted with face contact: no law explains it.
-    let dir = fresh_dir("mismatch");
+    let dir = scratch("mismatch");
     let run = dir.join("truth");
     std::fs::create_dir_all(&run).unwrap();
     record(&shot_case(17.6, 0.12, "material_points"), &run, 0.0, 3, &dir.join("shot.csv"));
@@ -225,7 +218,7 @@ fn a_point_contact_record_fitted_with_face_contact_ends_with_the_verdict_and_exi
 
 #[test]
 fn bad_campaign_files_exit_2_naming_the_key_before_anything_runs() {
-    let dir = fresh_dir("bad");
+    let dir = scratch("bad");
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
@@ -317,7 +310,7 @@ fn each_shot_gets_its_own_friction_and_a_delay_costs_no_run() {
     // Two shots at 10 and 20 m/s with μ = 0.1 and 0.3, the second record 1 µs late; both start
     // at μ = 0.2. The fake's force is linear in μ and in time, so Gauss–Newton lands on both
     // frictions and the delay in its first step.
-    let dir = fresh_dir("per_shot");
+    let dir = scratch("per_shot");
     let shot = |name: &str, velocity: f64, mu: f64, delay: f64| {
         let mut case = Case { name: name.into(), ..Case::default() };
         (case.loading.velocity, case.loading.end_time) = (velocity, 20e-6);

@@ -96,8 +96,9 @@ fn recovers_table1_from_noise_free_data() {
         "noise-free: {:?} in {} iterations, rms {:.3e} Pa",
         fit.values, fit.iterations, fit.rms
     );
-    assert!(max_relative_error(&fit.values) < 1e-3, "{:?}", fit.values);
-    assert!(fit.rms < 1e3, "rms {}", fit.rms);
+    // Measured: worst relative error 1.9e-8 (η), rms 0.47 Pa.
+    assert!(max_relative_error(&fit.values) < 2e-7, "{:?}", fit.values);
+    assert!(fit.rms < 5.0, "rms {}", fit.rms);
     // Not fitted parameters come from the base material.
     assert_eq!(fit.material.youngs_modulus, base().youngs_modulus);
 }
@@ -110,6 +111,7 @@ fn recovers_table1_from_an_engineering_curve() {
         &FitOptions { base: base(), ..FitOptions::default() },
     )
     .unwrap();
+    println!("engineering curve: worst relative error {:.3e}", max_relative_error(&fit.values));
     assert!(max_relative_error(&fit.values) < 1e-3, "{:?}", fit.values);
 }
 
@@ -141,7 +143,8 @@ fn far_starts_converge() {
         let fit =
             fit_from(std::slice::from_ref(&curve), &base(), &Param::EQ10, &start, 1000).unwrap();
         println!("start {start:?}: {:?} in {} iterations", fit.values, fit.iterations);
-        assert!(max_relative_error(&fit.values) < 1e-3, "from {start:?}: {:?}", fit.values);
+        // Measured: worst relative error 3.2e-8 (the first start), the others 6e-11 to 1.2e-8.
+        assert!(max_relative_error(&fit.values) < 3e-7, "from {start:?}: {:?}", fit.values);
     }
     // A start at the edge of the admissible region (initial softening η (y0 − y_inf) − h close
     // to 3μ, where the driver's return has no solution) ends in an error, never a wrong answer.
@@ -186,6 +189,7 @@ fn fits_a_subset_keeping_the_rest_from_the_base() {
     let fit = [Param::YieldStress, Param::LinearHardening];
     let options = FitOptions { base: fixed, fit: fit.to_vec(), ..FitOptions::default() };
     let result = calibrate(std::slice::from_ref(&curve), &options).unwrap();
+    println!("subset: {:?}", result.values);
     assert!((result.values[0] / 625.95e6 - 1.0).abs() < 1e-3, "{:?}", result.values);
     assert!((result.values[1] / 1586.009e6 - 1.0).abs() < 1e-3, "{:?}", result.values);
     assert_eq!(result.material.hardening_exponent, 150.402);
@@ -265,9 +269,10 @@ fn recovers_rate_and_thermal_parameters_from_multi_rate_curves() {
         fit.values, fit.iterations, fit.rms
     );
     assert_eq!(names, ["y0", "y_inf", "h", "eta", "C", "m"]);
+    // Measured: worst relative error 4.6e-8 (y0), rms 2.9 Pa.
     for (param, value) in fit.fit.iter().zip(&fit.values) {
         let expected = param.get(&truth);
-        assert!((value / expected - 1.0).abs() < 1e-3, "{}: {value} vs {expected}", param.symbol());
+        assert!((value / expected - 1.0).abs() < 5e-7, "{}: {value} vs {expected}", param.symbol());
     }
-    assert!(fit.rms < 1e3, "rms {}", fit.rms);
+    assert!(fit.rms < 30.0, "rms {}", fit.rms);
 }

@@ -6,7 +6,7 @@
 //! (homogeneous-specimen) curve misses them. A fake runner checks the handling of a failed run
 //! and resuming; the CLI checks outputs, a second call that runs nothing, and bad input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use shpb_study::calibrate::model_fit::params::{ModelParam, Unknown};
@@ -21,7 +21,7 @@ use shpb_study::shpb::{run_case, Case, Progress, RunSummary};
 use shpb_study::signal::Table;
 use shpb_study::study::{CaseRunner, SolverRunner};
 
-use crate::common::{fake_run, lcg, shpb_study};
+use crate::common::{fake_run, lcg, scratch, shpb_study};
 
 /// The fast case: B0 on G1, 20 µs at 40 m/s (20 % compression), dt auto, no snapshots.
 fn fast_case(friction: f64) -> Case {
@@ -46,13 +46,6 @@ fn offset_material() -> MaterialParams {
         hardening_exponent: 0.8 * t1.hardening_exponent,
         ..t1
     }
-}
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("model_fit_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Run `case` into `dir` and return its history.
@@ -111,7 +104,7 @@ fn assert_within_errors(result: &ModelFit, truth: &Case, bound: impl Fn(ModelPar
 
 #[test]
 fn friction_and_hardening_are_recovered_jointly_from_noisy_forces_within_their_errors() {
-    let dir = fresh_dir("noisy");
+    let dir = scratch("noisy");
     let truth = fast_case(0.25);
     let history = simulate(&truth, &dir.join("target"));
     let target = target(&history, &[Signal::IncidentForce, Signal::AveragedForce], 0.01);
@@ -132,7 +125,7 @@ fn friction_and_hardening_are_recovered_jointly_from_noisy_forces_within_their_e
 
 #[test]
 fn at_mu_0_25_the_model_fit_recovers_what_the_curve_fit_of_the_analysed_curve_misses() {
-    let dir = fresh_dir("mu025");
+    let dir = scratch("mu025");
     let truth = fast_case(0.25);
     let history = simulate(&truth, &dir.join("target"));
     let table1 = MaterialParams::default();
@@ -155,7 +148,8 @@ fn at_mu_0_25_the_model_fit_recovers_what_the_curve_fit_of_the_analysed_curve_mi
     println!("curve fit misses y_inf by {miss_y_inf:+.4}, h by {miss_h:+.4}");
     println!("model fit misses y_inf by {err_y_inf:+.2e}, h by {err_h:+.2e}");
     assert!(miss_y_inf.abs() > 0.02 || miss_h.abs() > 0.02, "{miss_y_inf} {miss_h}");
-    assert!(err_y_inf.abs() < 0.01 && err_h.abs() < 0.01, "{err_y_inf} {err_h}");
+    // Measured: the model fit misses y_inf by 1.9e-8 and h by 8.4e-8.
+    assert!(err_y_inf.abs() < 1e-6 && err_h.abs() < 1e-6, "{err_y_inf} {err_h}");
 }
 
 /// The fast bar-loaded case (the virtual SHPB): B0 on G1 between the seed's steel bars, hit by
@@ -199,7 +193,7 @@ fn gauge_record(case: &Case, dir: &Path) -> Table {
 
 #[test]
 fn friction_and_hardening_are_recovered_from_noisy_gauge_records_within_their_errors() {
-    let dir = fresh_dir("gauges_noisy");
+    let dir = scratch("gauges_noisy");
     let truth = bar_case(0.25);
     let record = gauge_record(&truth, &dir.join("target"));
     let signals = [Signal::IncidentGauge, Signal::TransmittedGauge];
@@ -230,7 +224,7 @@ fn friction_and_hardening_are_recovered_from_noisy_gauge_records_within_their_er
 fn cli_fits_gauge_records_shifted_in_time_with_align_onset_noise_free() {
     // The target is the truth's record 2.5 µs late (a trigger delay): --align onset takes the
     // shift from the incident pulse, and the fit recovers y_inf, h and μ within 0.5 %.
-    let dir = fresh_dir("gauges_cli");
+    let dir = scratch("gauges_cli");
     let truth = bar_case(0.25);
     let record = gauge_record(&truth, &dir.join("target"));
     let delay = 2.5e-6;
@@ -253,10 +247,12 @@ fn cli_fits_gauge_records_shifted_in_time_with_align_onset_noise_free() {
     let fitted: FitToml =
         toml::from_str(&std::fs::read_to_string(out.join("fit.toml")).unwrap()).unwrap();
     let t1 = MaterialParams::default();
+    // Measured (to the 7 digits the report prints): y_inf within 5e-7, h within 6.3e-7, μ within
+    // 2.8e-6 (0.2500007).
     for p in [Param::SaturationStress, Param::LinearHardening] {
-        assert!(rel(p.get(&fitted.material), p.get(&t1)) < 0.005, "{}: {text}", p.symbol());
+        assert!(rel(p.get(&fitted.material), p.get(&t1)) < 1e-5, "{}: {text}", p.symbol());
     }
-    assert!((fitted.contact.friction - 0.25).abs() < 0.005 * 0.25, "{text}");
+    assert!((fitted.contact.friction - 0.25).abs() < 3e-5 * 0.25, "{text}");
     let fit_csv = Table::parse(&std::fs::read_to_string(out.join("fit.csv")).unwrap()).unwrap();
     for column in ["incident_target", "incident_fit", "transmitted_start", "transmitted_fit"] {
         assert!(fit_csv.has(column), "fit.csv lacks {column}");
@@ -279,7 +275,7 @@ impl CaseRunner for Quadratic {
 
 #[test]
 fn a_failed_run_halves_the_line_search_step_is_reported_and_a_repeated_fit_runs_nothing() {
-    let dir = fresh_dir("fake");
+    let dir = scratch("fake");
     let mut case = fast_case(0.1);
     case.material.saturation_stress = 0.5e9;
     let time: Vec<f64> = (0..=20).map(|k| 20e-6 * k as f64 / 20.0).collect();
@@ -332,7 +328,7 @@ fn case_folders(evals: &Path) -> usize {
 
 #[test]
 fn cli_recovers_hardening_noise_free_writes_its_outputs_and_a_second_call_runs_nothing() {
-    let dir = fresh_dir("cli");
+    let dir = scratch("cli");
     let truth = fast_case(0.1);
     simulate(&truth, &dir.join("target"));
     let mut start = truth.clone();
@@ -349,6 +345,7 @@ fn cli_recovers_hardening_noise_free_writes_its_outputs_and_a_second_call_runs_n
         toml::from_str(&std::fs::read_to_string(out.join("fit.toml")).unwrap()).unwrap();
     let t1 = MaterialParams::default();
     for p in Param::ALL {
+        println!("{}: relative error {:.3e}", p.symbol(), rel(p.get(&fitted.material), p.get(&t1)));
         assert!(rel(p.get(&fitted.material), p.get(&t1)) < 0.005, "{}: {text}", p.symbol());
     }
     assert_eq!(fitted.contact, truth.contact);
@@ -362,6 +359,7 @@ fn cli_recovers_hardening_noise_free_writes_its_outputs_and_a_second_call_runs_n
         .iter()
         .zip(history.column("f_i_N").unwrap())
         .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    println!("f_i fit against the target: worst {:.3e} of the peak", worst / peak);
     assert!(worst < 1e-3 * peak, "fit differs from the target by {worst} N of {peak} N");
     let iterations =
         Table::parse(&std::fs::read_to_string(out.join("iterations.csv")).unwrap()).unwrap();
@@ -390,7 +388,7 @@ fn cli_recovers_hardening_noise_free_writes_its_outputs_and_a_second_call_runs_n
 
 #[test]
 fn bad_model_fit_input_exits_2_and_says_why_before_anything_runs() {
-    let dir = fresh_dir("bad");
+    let dir = scratch("bad");
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();

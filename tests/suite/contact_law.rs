@@ -12,6 +12,8 @@ fn plane_reaction_equals_minus_the_forces_on_the_points() {
     case.grid.preset = "G2".into();
     case.loading.velocity = 50.0;
     case.loading.end_time = 12e-6;
+    // The stable step: the balance holds step by step, whatever the step.
+    case.time.dt = shpb_study::shpb::case::AutoOr::Auto(shpb_study::shpb::case::AutoKeyword::Auto);
     let mesh = specimen_mesh("B0", 4e-3, 4e-3).expect("mesh");
     let mut m = ShpbModel::new(&case, &mesh).expect("model");
     let mut checked = 0;
