@@ -444,7 +444,7 @@ fn law_name<T: serde::Serialize>(law: &T) -> String {
 /// Largest relative difference of a specimen mesh's x and z extents, and of its volume from
 /// that of the cylinder of its extent, that the axisymmetric referee accepts as a cylinder of
 /// axis y (a faceted hexahedral cylinder of 8 segments on the circle has 90 % of it).
-const CYLINDER_TOLERANCE: f64 = 0.12;
+pub const CYLINDER_TOLERANCE: f64 = 0.12;
 
 /// `case` with `specimen.diameter` and `specimen.height` set to the extent of its specimen
 /// mesh `mesh` (a mesh file): the referee models the specimen the case runs. Refused unless the
