@@ -141,6 +141,8 @@ fn a_campaign_of_three_shots_and_a_curve_recovers_the_rate_law_friction_and_dela
     let (code, text) = shpb_study(&args);
     println!("{text}");
     assert_eq!(code, 0, "{text}");
+    // Residuals that are the records' noise: χ² within 3 spreads of N − p (measured −0.7).
+    assert!(text.contains("The residuals are the records' noise"), "{text}");
     let u: UncertaintyToml =
         toml::from_str(&std::fs::read_to_string(out.join("uncertainty.toml")).unwrap()).unwrap();
     let mut exact: Vec<(String, f64)> = ["y0", "y_inf", "h", "eta", "C"]
@@ -150,8 +152,8 @@ fn a_campaign_of_three_shots_and_a_curve_recovers_the_rate_law_friction_and_dela
         .collect();
     exact.push(("friction".into(), 0.12));
     exact.extend(DELAYS.iter().enumerate().map(|(k, d)| (format!("time_offset@v{k}"), *d)));
-    // Measured (2 cores, -j 2): y0 −0.19 %, y_inf −0.06 %, h +0.74 %, eta +0.88 %, C +0.61 %,
-    // μ −0.0045, delays within 2.8 ns, every one within 2.75 standard errors. The bounds of y0,
+    // Measured (2 cores, -j 2): y0 −0.19 %, y_inf −0.06 %, h +0.71 %, eta +0.88 %, C +0.54 %,
+    // μ −0.0041, delays within 2.8 ns, every one within 2.74 standard errors. The bounds of y0,
     // y_inf and eta are about 10 × those errors; h, C, μ and the delays keep tighter bounds.
     let tolerance = |name: &str| match name {
         "y0" => 0.02,
