@@ -48,12 +48,27 @@ pub const SHRINK_RATIO: f64 = 0.25;
 /// Above this ratio ρ a step on the trust region's edge doubles it.
 pub const GROW_RATIO: f64 = 0.75;
 
+/// How a run of Gauss–Newton iterations ended.
+enum End {
+    /// Converged, or reached a limit: the reason.
+    Done(String),
+    /// The optimiser failed (an evaluation could not be made): the reason.
+    Failed(String),
+}
+
+impl End {
+    fn reason(self) -> String {
+        match self {
+            End::Done(r) | End::Failed(r) => r,
+        }
+    }
+}
+
 /// Gauss–Newton on `problem` from the start, and once more when the fit ended with a coordinate
 /// on a bound it did not start on (see the module docs); the reason it stopped.
 pub(super) fn minimise(problem: &Problem) -> Option<String> {
     let n = problem.m.ncols();
-    let first = iterate(problem, DVector::zeros(n));
-    let first = problem.log.borrow_mut().stop.take().or(first).unwrap_or_default();
+    let first = iterate(problem, DVector::zeros(n)).reason();
     let reached = bounds_reached(problem);
     if reached.is_empty() {
         return Some(first);
@@ -62,14 +77,12 @@ pub(super) fn minimise(problem: &Problem) -> Option<String> {
     let first_cost = problem.log.borrow().best.0;
     problem.hold(&reached);
     let held = iterate(problem, DVector::zeros(n));
-    problem.log.borrow_mut().stop.take();
     problem.hold(&[]);
     let u = DVector::from_vec(problem.log.borrow().last.u.clone());
     let second = match held {
-        Some(reason) if reason.starts_with("the optimiser stopped") => Some(reason),
-        _ => iterate(problem, u),
+        End::Failed(reason) => reason,
+        End::Done(_) => iterate(problem, u).reason(),
     };
-    let second = problem.log.borrow_mut().stop.take().or(second).unwrap_or_default();
     let best = problem.log.borrow().best.0;
     Some(format!(
         "{first}; {names} ended on a bound it did not start on, so a second start held it at \
@@ -93,8 +106,12 @@ fn bounds_reached(problem: &Problem) -> Vec<usize> {
 
 /// Gauss–Newton iterations on `problem` (whose coordinates are `u` itself) from `u`, each step
 /// kept in a trust region and in the box; the reason it stopped.
-fn iterate(problem: &Problem, mut u: DVector<f64>) -> Option<String> {
-    let stopped = |e: Error| Some(format!("the optimiser stopped: {e}"));
+fn iterate(problem: &Problem, mut u: DVector<f64>) -> End {
+    // A search that ended the fit ([`Problem::check_step`]) left its reason in the log.
+    let stopped = |e: Error| match problem.log.borrow_mut().stop.take() {
+        Some(reason) => End::Done(reason),
+        None => End::Failed(format!("the optimiser stopped: {e}")),
+    };
     if let Err(e) = problem.gradient(&u) {
         return stopped(e);
     }
@@ -102,7 +119,7 @@ fn iterate(problem: &Problem, mut u: DVector<f64>) -> Option<String> {
     for _ in 0..problem.options.max_iterations {
         let step = match gauss_newton_step(problem) {
             Ok(step) => step,
-            Err(reason) => return Some(reason),
+            Err(reason) => return End::Done(reason),
         };
         let cost = step.cost;
         u = match trust_region_step(problem, &u, &step, &mut radius) {
@@ -114,12 +131,12 @@ fn iterate(problem: &Problem, mut u: DVector<f64>) -> Option<String> {
         }
         let new = problem.log.borrow().last.cost * problem.weight;
         if cost - new <= RELATIVE_DECREASE * cost {
-            return Some(format!(
+            return End::Done(format!(
                 "converged: the objective fell by less than {RELATIVE_DECREASE:e} of itself"
             ));
         }
     }
-    Some(format!("reached the limit of {} iterations", problem.options.max_iterations))
+    End::Done(format!("reached the limit of {} iterations", problem.options.max_iterations))
 }
 
 /// The point a trust-region iteration accepts along the Gauss–Newton `step` from `u`: the step
@@ -148,7 +165,7 @@ fn trust_region_step(
         let ratio =
             if cost.is_finite() { (step.cost - cost) / predicted } else { f64::NEG_INFINITY };
         let length = alpha * run_length;
-        if ratio < SHRINK_RATIO {
+        if ratio < SHRINK_RATIO && run_length > 0.0 {
             *radius = (0.25 * length).max(f64::MIN_POSITIVE);
         } else if ratio > GROW_RATIO && length >= 0.999 * *radius {
             *radius = (2.0 * *radius).min(MAX_RADIUS);
