@@ -7,7 +7,7 @@
 
 use shpb_study::fe::{run_referee, FeModel, FeOptions, FeRow};
 use shpb_study::material::{uniaxial_curve, UniaxialLoading};
-use shpb_study::mesh::specimen_mesh;
+use shpb_study::mesh::{specimen_mesh, Symmetry};
 use shpb_study::mpm::ContactPoints;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr};
 use shpb_study::shpb::model::{self, ShpbModel};
@@ -87,13 +87,16 @@ fn frictionless_referee_follows_the_homogeneous_j2_solution() {
 }
 
 /// The tool's final f_i and largest material-point radius for `case` on B3/G3 with contact on
-/// the face centres (the default), and the initial largest radius.
+/// the face centres (the default), and the initial largest radius: a quarter of the specimen on
+/// its mirror planes, which gives the whole specimen's forces and radii to round-off
+/// (tests/suite/shpb_symmetry.rs) at a quarter of the cost.
 fn mpm_final(case: &Case) -> (f64, f64, f64) {
     let mut case = case.clone();
     case.specimen.mesh = "B3".into();
     case.grid.preset = "G3".into();
     case.contact.points = ContactPoints::Faces;
     case.time.dt = AutoOr::Auto(AutoKeyword::Auto);
+    case.specimen.symmetry = Symmetry::Quarter;
     let mesh = specimen_mesh("B3", case.specimen.diameter, case.specimen.height).expect("mesh");
     let mut m = ShpbModel::new(&case, &mesh).expect("case");
     let r0 = model::max_radius(&m.solver.particles);

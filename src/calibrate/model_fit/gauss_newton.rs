@@ -30,8 +30,16 @@ pub const RELATIVE_DECREASE: f64 = 1e-10;
 pub const STEP_OF_ERROR: f64 = 0.01;
 /// A Gauss–Newton step whose predicted decrease of Σr² (the residuals weighted by the records'
 /// noise, so Σr² is χ²) is below this ends the fit: the step moves the parameters by less than
-/// 0.1 of their joint standard error (Δχ² = 0.01), which the records cannot tell apart.
-pub const MIN_CHI2_DECREASE: f64 = 0.01;
+/// √0.1 ≈ 0.32 of their joint standard error, so stopping there adds at most 5 % (√1.1) to the
+/// uncertainty the fit reports, while the iterations that would close that gap move the
+/// parameters in steps of a few tenths of a standard error at a full Jacobian each.
+pub const MIN_CHI2_DECREASE: f64 = 0.1;
+/// After a step that lowered χ² by less than [`MIN_CHI2_DECREASE`], a Gauss–Newton step that
+/// would lower it by less than this (a step inside one joint standard error) also ends the fit:
+/// in the valley of correlated parameters (C and μ) the linearization over-predicts the decrease
+/// (measured: predicted 0.1–0.5, gained 0.04–0.13 per iteration), so the steps zig-zag across
+/// the minimum by a few tenths of a standard error each.
+pub const WITHIN_ONE_ERROR: f64 = 1.0;
 
 /// Largest change of a coordinate that changes a run in the first Gauss–Newton step, in `u`
 /// (a law parameter's `u` is its relative change, friction's a tenth of μ): a start 15–30 %
@@ -116,8 +124,9 @@ fn iterate(problem: &Problem, mut u: DVector<f64>) -> End {
         return stopped(e);
     }
     let mut radius = FIRST_RADIUS;
+    let mut gained = f64::INFINITY;
     for _ in 0..problem.options.max_iterations {
-        let step = match gauss_newton_step(problem) {
+        let step = match gauss_newton_step(problem, gained) {
             Ok(step) => step,
             Err(reason) => return End::Done(reason),
         };
@@ -129,7 +138,10 @@ fn iterate(problem: &Problem, mut u: DVector<f64>) -> End {
         if let Err(e) = problem.gradient(&u) {
             return stopped(e);
         }
-        let new = problem.log.borrow().last.cost * problem.weight;
+        let log = problem.log.borrow();
+        let new = log.last.cost * problem.weight;
+        gained = chi2(cost - new, problem, log.last.residuals.len());
+        drop(log);
         if cost - new <= RELATIVE_DECREASE * cost {
             return End::Done(format!(
                 "converged: the objective fell by less than {RELATIVE_DECREASE:e} of itself"
@@ -183,11 +195,18 @@ struct Step {
     cost: f64,
 }
 
-/// The Gauss–Newton step of the last linearization, or why there is none worth taking: every
-/// component below [`STEP_OF_ERROR`] of its parameter's standard error (the statistics of the
-/// fit cannot tell the next point from this one). A coordinate on a bound is held there when
-/// the gradient pushes against the bound or when the step would leave the box through it.
-fn gauss_newton_step(problem: &Problem) -> Result<Step, String> {
+/// χ² of the weighted objective `cost` over `points` residuals (the objective is Σr² / 2N).
+fn chi2(cost: f64, problem: &Problem, points: usize) -> f64 {
+    2.0 * points as f64 * cost / problem.weight
+}
+
+/// The Gauss–Newton step of the last linearization, or why there is none worth taking: a
+/// predicted decrease of χ² below [`MIN_CHI2_DECREASE`], or below [`WITHIN_ONE_ERROR`] after a
+/// step that `gained` (lowered χ² by) less than [`MIN_CHI2_DECREASE`]; or every component
+/// below [`STEP_OF_ERROR`] of its parameter's standard error (the statistics of the fit cannot
+/// tell the next point from this one). A coordinate on a bound is held there when the gradient
+/// pushes against the bound or when the step would leave the box through it.
+fn gauss_newton_step(problem: &Problem, gained: f64) -> Result<Step, String> {
     let log = problem.log.borrow();
     let lin = &log.last;
     let coordinates = problem.eval.coordinates();
@@ -217,7 +236,14 @@ fn gauss_newton_step(problem: &Problem) -> Result<Step, String> {
     if predicted < MIN_CHI2_DECREASE {
         return Err(format!(
             "converged: the Gauss–Newton step would lower χ² by {predicted:.1e}, less than \
-             {MIN_CHI2_DECREASE} (below 0.1 of the joint standard error)"
+             {MIN_CHI2_DECREASE} (below {:.2} of the joint standard error)",
+            MIN_CHI2_DECREASE.sqrt()
+        ));
+    }
+    if gained < MIN_CHI2_DECREASE && predicted < WITHIN_ONE_ERROR {
+        return Err(format!(
+            "converged: the last step lowered χ² by {gained:.1e} and the next would by \
+             {predicted:.1e}, inside one joint standard error"
         ));
     }
     let errors = Uncertainty::gauss_newton(&reduced, &lin.residuals).std_errors;
