@@ -41,7 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rng = Gaussian::new(SEED);
     let mut text = String::from("strain,stress_MPa\n");
     for (e, p) in strain.iter().zip(&points) {
-        writeln!(text, "{e:.6},{:.4}", (p.stress_true_Pa + 5e6 * rng.sample()) / 1e6)?;
+        writeln!(text, "{e:.6},{:.4}", (p.stress_true + 5e6 * rng.sample()) / 1e6)?;
     }
     std::fs::write(dir.join("experiment.csv"), text)?;
 
@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let grid: Vec<f64> = (0..=5000).map(|i| 0.5 * i as f64 / 5000.0).collect();
     let table: Vec<f64> = uniaxial_curve(&law, &grid, &UniaxialLoading::default())?
         .iter()
-        .map(|p| p.stress_eng_Pa)
+        .map(|p| p.stress_eng)
         .collect();
     let stress_of_strain = |e: f64| {
         let x = (e.clamp(0.0, 0.5) / 0.5 * 5000.0).min(4999.999);
@@ -97,7 +97,7 @@ fn multi_rate(dir: &Path) -> Result<String, Box<dyn std::error::Error>> {
             ..UniaxialLoading::default()
         };
         for (e, p) in strain.iter().zip(uniaxial_curve(&law, &eng, &loading)?) {
-            let stress = (p.stress_true_Pa + 5e6 * rng.sample()) / 1e6;
+            let stress = (p.stress_true + 5e6 * rng.sample()) / 1e6;
             writeln!(text, "{e:.6},{stress:.4},{rate:e},{temperature}")?;
         }
     }

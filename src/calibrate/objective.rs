@@ -417,7 +417,7 @@ pub fn curve_stress(material: &MaterialParams, curve: &Curve) -> Result<Vec<f64>
 /// The stress measure of `point` that matches a curve of `kind`.
 fn stress_of<T: DualNum<f64> + Copy>(kind: CurveKind, point: &UniaxialPoint<T>) -> T {
     match kind {
-        CurveKind::True => point.stress_true_Pa,
-        CurveKind::Engineering => point.stress_eng_Pa,
+        CurveKind::True => point.stress_true,
+        CurveKind::Engineering => point.stress_eng,
     }
 }

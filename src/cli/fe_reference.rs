@@ -100,7 +100,7 @@ pub fn run(args: &FeReferenceArgs) -> CliResult {
             "wrote {} increments to {}: final f_i = {:.1} N at {:.4} m travel, barrel radius {:.4e} m",
             rows.len(),
             dir.join(fe::TABLE_FILE).display(),
-            last.f_i_N,
+            last.f_i,
             last.displacement_m,
             last.max_radius_m
         );

@@ -73,27 +73,26 @@ impl Default for UniaxialLoading {
     }
 }
 
-/// One point of the uniaxial-stress compression curve (compression positive); field names
-/// spell units as the columns do.
-#[allow(non_snake_case)]
+/// One point of the uniaxial-stress compression curve (compression positive), in SI units (each
+/// field says its unit; the columns of [`CURVE_COLUMNS`] spell them in their names).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UniaxialPoint<T> {
     /// Axial engineering strain `1 − λ_a`, dimensionless.
     pub strain_eng: f64,
     /// Axial engineering (nominal) stress `−τ_1 / λ_a` = force / initial area, Pa.
-    pub stress_eng_Pa: T,
+    pub stress_eng: T,
     /// Axial true (logarithmic) strain `−ln λ_a`, dimensionless.
     pub strain_true: f64,
     /// Axial true (Cauchy) stress `−τ_1 / J`, Pa.
-    pub stress_true_Pa: T,
+    pub stress_true: T,
     /// Accumulated plastic arc length `α` (Eq. 10), dimensionless.
     pub plastic_strain: T,
     /// Lateral stretch `λ_l` that makes the lateral stresses vanish, dimensionless.
     pub lateral_stretch: T,
     /// Von Mises value of the Kirchhoff stress `√(3/2)|dev τ|` (Eq. 9), Pa.
-    pub von_mises_Pa: T,
+    pub von_mises: T,
     /// Temperature after adiabatic heating, K.
-    pub temperature_K: T,
+    pub temperature: T,
 }
 
 impl UniaxialPoint<f64> {
@@ -101,11 +100,11 @@ impl UniaxialPoint<f64> {
     pub fn values(&self) -> [f64; 6] {
         [
             self.strain_eng,
-            self.stress_eng_Pa,
+            self.stress_eng,
             self.strain_true,
-            self.stress_true_Pa,
+            self.stress_true,
             self.plastic_strain,
-            self.temperature_K,
+            self.temperature,
         ]
     }
 }
@@ -149,7 +148,7 @@ struct DriverState<T> {
 ///     ..law.lift()
 /// };
 /// let curve = uniaxial_curve(&dual, &[0.0, 0.01, 0.02], &UniaxialLoading::default())?;
-/// let sigma = curve[2].stress_true_Pa; // σ_true at 2 % engineering strain
+/// let sigma = curve[2].stress_true; // σ_true at 2 % engineering strain
 /// let grad = sigma.eps.unwrap_generic(nalgebra::U4, nalgebra::U1); // ∂σ/∂(y0, y_inf, h, eta)
 /// assert!(sigma.re > y0 && grad[0] > 0.0 && grad[1] > 0.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -306,12 +305,12 @@ fn point<T: DualNum<f64> + Copy>(
     let j = (ln_lateral * 2.0 + ln_axial).exp();
     UniaxialPoint {
         strain_eng: strain,
-        stress_eng_Pa: -tau[0] / axial_stretch,
+        stress_eng: -tau[0] / axial_stretch,
         strain_true: -ln_axial,
-        stress_true_Pa: -tau[0] / j,
+        stress_true: -tau[0] / j,
         plastic_strain: alpha,
         lateral_stretch: ln_lateral.exp(),
-        von_mises_Pa: von_mises_flow(tau).0,
-        temperature_K: temperature,
+        von_mises: von_mises_flow(tau).0,
+        temperature,
     }
 }

@@ -219,7 +219,7 @@ fn driven_curve(law: &MaterialParams, rate: f64) -> impl Fn(f64) -> f64 {
         initial_temperature: law.initial_temperature,
     };
     let points = uniaxial_curve(&law.principal_law().unwrap(), &strains, &loading).unwrap();
-    let stress: Vec<f64> = points.iter().map(|p| p.stress_eng_Pa).collect();
+    let stress: Vec<f64> = points.iter().map(|p| p.stress_eng).collect();
     move |e: f64| {
         let x = (e / 1e-4).clamp(0.0, 4499.0);
         let k = x.floor() as usize;

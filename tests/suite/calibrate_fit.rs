@@ -21,8 +21,8 @@ fn synthetic(n: usize, noise: f64, kind: CurveKind) -> Curve {
     let stress = points
         .iter()
         .map(|p| match kind {
-            CurveKind::True => p.stress_true_Pa,
-            CurveKind::Engineering => p.stress_eng_Pa,
+            CurveKind::True => p.stress_true,
+            CurveKind::Engineering => p.stress_eng,
         })
         .map(|s| s + noise * rng.sample())
         .collect();
@@ -238,7 +238,7 @@ fn multi_rate_curves(truth: &MaterialParams, noise: f64) -> Vec<Curve> {
                 ..UniaxialLoading::default()
             };
             let points = uniaxial_curve(&law, &eng, &loading).unwrap();
-            let stress = points.iter().map(|p| p.stress_true_Pa + noise * rng.sample()).collect();
+            let stress = points.iter().map(|p| p.stress_true + noise * rng.sample()).collect();
             let curve = Curve::new(CurveKind::True, strain.clone(), stress).unwrap();
             curve.at(Some(rate), Some(temperature)).unwrap()
         })

@@ -205,8 +205,8 @@ fn deviations(params: &MaterialParams, fe: &[(f64, f64)], temperature: f64) -> (
     let (mut true_stress, mut kirchhoff) = (0.0_f64, 0.0_f64);
     for (p, c) in plastic.iter().zip(&curve) {
         let j = (1.0 - c.strain_eng) * c.lateral_stretch * c.lateral_stretch;
-        true_stress = true_stress.max((p.1 / c.stress_true_Pa - 1.0).abs());
-        kirchhoff = kirchhoff.max((p.1 / (j * c.stress_true_Pa) - 1.0).abs());
+        true_stress = true_stress.max((p.1 / c.stress_true - 1.0).abs());
+        kirchhoff = kirchhoff.max((p.1 / (j * c.stress_true) - 1.0).abs());
     }
     assert!(plastic.len() >= 20, "{} plastic increments", plastic.len());
     (true_stress, kirchhoff)

@@ -73,7 +73,7 @@ fn frictionless_referee_follows_the_homogeneous_j2_solution() {
     let area = std::f64::consts::PI * radius * radius;
     let (mut force, mut barrel) = (0.0_f64, 0.0_f64);
     for (r, c) in plastic.iter().zip(&curve) {
-        force = force.max((r.f_i_N / (c.stress_eng_Pa * area) - 1.0).abs());
+        force = force.max((r.f_i / (c.stress_eng * area) - 1.0).abs());
         // Volume-preserving homogeneous flow: r = R / sqrt(1 − e).
         let homogeneous = radius / (1.0 - r.strain_eng).sqrt();
         barrel = barrel.max((r.max_radius_m / homogeneous - 1.0).abs());
@@ -111,14 +111,14 @@ fn friction_force_and_barrel_agree_with_the_referee() {
     let fe = referee(&case, 8, 50, "mu035");
     let last = fe.last().expect("rows");
     let (f_i, radius, r0) = mpm_final(&case);
-    let force = f_i / last.f_i_N - 1.0;
+    let force = f_i / last.f_i - 1.0;
     // The barrel as the growth of the largest radius (the tool's material points sit half an
     // element inside the surface the referee measures).
     let r_fe = last.max_radius_m / fe[0].max_radius_m - 1.0;
     let barrel = (radius / r0 - 1.0) / r_fe - 1.0;
     eprintln!(
         "μ = 0.35: f_i = {f_i:.0} N, referee {:.0} N ({force:+.4}); radius growth {:.4} against {r_fe:.4}",
-        last.f_i_N,
+        last.f_i,
         radius / r0 - 1.0
     );
     // The tolerance (docs/fe-referee.md): the referee's 8-element
@@ -130,7 +130,7 @@ fn friction_force_and_barrel_agree_with_the_referee() {
     assert!(
         force.abs() < 0.025,
         "f_i = {f_i:.0} N against the referee's {:.0} N ({force:+.4})",
-        last.f_i_N
+        last.f_i
     );
     // Measured +1.6 % (the largest material-point radius, half an element inside the surface).
     assert!(barrel.abs() < 0.05, "radius growth {barrel:+.3} off the referee's {r_fe:.4}");
@@ -190,7 +190,7 @@ fn johnson_cook_hardening_is_tabulated_and_calculix_follows_it() {
     let worst = rows
         .iter()
         .filter(|r| r.strain_eng >= 0.02)
-        .map(|r| (r.f_i_N / power_law_force(a, b, n, e, area0, r.strain_eng) - 1.0).abs())
+        .map(|r| (r.f_i / power_law_force(a, b, n, e, area0, r.strain_eng) - 1.0).abs())
         .fold(0.0_f64, f64::max);
     eprintln!("Johnson–Cook referee: f_i within {worst:.4} of the homogeneous power law");
     // Measured 0.5 % (4 elements, 20 increments: CalculiX's Cauchy yield and elastic volume

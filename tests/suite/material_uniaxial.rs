@@ -70,7 +70,7 @@ fn whole_curve_matches_independent_solution() {
         let mut worst = 0.0f64;
         for pt in curve(&p, &strains).iter().skip(1) {
             let (eng, tru, alpha) = independent(&p, pt.strain_eng);
-            worst = worst.max(rel(pt.stress_eng_Pa, eng)).max(rel(pt.stress_true_Pa, tru));
+            worst = worst.max(rel(pt.stress_eng, eng)).max(rel(pt.stress_true, tru));
             if alpha > 0.0 {
                 worst = worst.max(rel(pt.plastic_strain, alpha));
             }
@@ -92,16 +92,16 @@ fn below_yield_is_neo_hooke_and_first_yield_is_at_y0() {
     let neo_hooke = curve(&elastic, &below);
     for (a, b) in plastic_law.iter().zip(&neo_hooke).skip(1) {
         assert_eq!(a.plastic_strain, 0.0);
-        assert!(rel(a.stress_eng_Pa, b.stress_eng_Pa) < 1e-12);
+        assert!(rel(a.stress_eng, b.stress_eng) < 1e-12);
         let (eng, _, _) = independent(&elastic, a.strain_eng);
-        assert!(rel(a.stress_eng_Pa, eng) < 1e-9, "{} vs {eng}", a.stress_eng_Pa);
+        assert!(rel(a.stress_eng, eng) < 1e-9, "{} vs {eng}", a.stress_eng);
     }
     let last = plastic_law.last().unwrap();
-    println!("yield strain {s_y:e}: von Mises {} vs y0 {}", last.von_mises_Pa, p.yield_stress);
-    assert!(rel(last.von_mises_Pa, p.yield_stress) < 1e-6);
+    println!("yield strain {s_y:e}: von Mises {} vs y0 {}", last.von_mises, p.yield_stress);
+    assert!(rel(last.von_mises, p.yield_stress) < 1e-6);
     let above = curve(&p, &[s_y * (1.0 + 1e-6)]);
     assert!(above[0].plastic_strain > 0.0);
-    assert!(rel(above[0].von_mises_Pa, p.yield_stress) < 1e-6);
+    assert!(rel(above[0].von_mises, p.yield_stress) < 1e-6);
 }
 
 #[test]
@@ -116,7 +116,7 @@ fn plastic_points_lie_on_the_yield_surface_alpha_grows() {
     for pt in pts.iter().filter(|pt| pt.plastic_strain > 0.0) {
         plastic += 1;
         let y = h.yield_stress(pt.plastic_strain);
-        assert!(rel(pt.von_mises_Pa, y) < 1e-10, "q {} y {y}", pt.von_mises_Pa);
+        assert!(rel(pt.von_mises, y) < 1e-10, "q {} y {y}", pt.von_mises);
     }
     assert!(plastic > 190, "only {plastic} plastic points");
 }
@@ -138,7 +138,7 @@ fn driver_runs_the_solver_law_with_plastic_incompressibility() {
         (la, ll) = (na, nl);
         let j = la * ll * ll;
         assert!(t[(1, 1)].abs() < 1.0, "lateral stress {}", t[(1, 1)]);
-        assert!(rel(-t[(0, 0)] / j, pt.stress_true_Pa) < 1e-9);
+        assert!(rel(-t[(0, 0)] / j, pt.stress_true) < 1e-9);
         assert!(rel(state.alpha, pt.plastic_strain) < 1e-9);
         assert!(
             rel(state.be.determinant(), j * j) < 1e-12,
@@ -156,7 +156,7 @@ fn curve_does_not_depend_on_point_spacing() {
     let fine = curve(&p, &grid(0.4, 401));
     for (c, f) in [(&coarse[1], &fine[100]), (&coarse[2], &fine[400])] {
         assert_eq!(c.strain_eng, f.strain_eng);
-        assert!(rel(c.stress_true_Pa, f.stress_true_Pa) < 1e-10);
+        assert!(rel(c.stress_true, f.stress_true) < 1e-10);
         assert!(rel(c.plastic_strain, f.plastic_strain) < 1e-10);
     }
 }
@@ -179,19 +179,19 @@ fn dual_number_gradients_match_finite_differences() {
     let strains = [0.0, 0.005, 0.015]; // at 0.015 all four parameters matter
     let stress = |h: [f64; 4]| {
         let law = PrincipalLaw { hardening: Some(from_array(h)), ..base };
-        uniaxial_curve(&law, &strains, &UniaxialLoading::default()).unwrap()[2].stress_true_Pa
+        uniaxial_curve(&law, &strains, &UniaxialLoading::default()).unwrap()[2].stress_true
     };
     // All four at once with a vector dual number, checked against the same differences below.
     let hv: [DualSVec64<4>; 4] = std::array::from_fn(|i| DualSVec64::from_re(h0[i]).derivative(i));
     let law = PrincipalLaw { hardening: Some(from_array(hv)), ..base.lift() };
     let loading = UniaxialLoading::default();
-    let all = uniaxial_curve(&law, &strains, &loading).unwrap()[2].stress_true_Pa.eps;
+    let all = uniaxial_curve(&law, &strains, &loading).unwrap()[2].stress_true.eps;
     let all = all.unwrap_generic(U4, U1);
     for k in 0..4 {
         let mut hd = h0.map(Dual64::from);
         hd[k] = hd[k].derivative();
         let law = PrincipalLaw { hardening: Some(from_array(hd)), ..base.lift() };
-        let exact = uniaxial_curve(&law, &strains, &loading).unwrap()[2].stress_true_Pa.eps;
+        let exact = uniaxial_curve(&law, &strains, &loading).unwrap()[2].stress_true.eps;
         let step = 1e-5 * h0[k];
         let (mut plus, mut minus) = (h0, h0);
         plus[k] += step;

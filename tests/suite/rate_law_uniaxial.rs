@@ -168,7 +168,7 @@ fn deviations(
 ) -> [f64; 3] {
     let t0 = p.initial_temperature;
     let model: Vec<[f64; 3]> =
-        model.iter().map(|m| [m.stress_true_Pa, m.plastic_strain, m.temperature_K - t0]).collect();
+        model.iter().map(|m| [m.stress_true, m.plastic_strain, m.temperature - t0]).collect();
     let exact: Vec<[f64; 3]> = exact.iter().map(|e| [e.0, e.1, e.2 - t0]).collect();
     std::array::from_fn(|k| {
         let scale = exact.iter().fold(0.0_f64, |s, e| s.max(e[k].abs()));
@@ -197,8 +197,8 @@ fn constant_rate_curves_match_the_independent_solution() {
             let last = model.last().unwrap();
             println!(
                 "{name} at {rate:e} 1/s: σ(0.3) = {:.1} MPa, T(0.3) = {:.1} K; worst deviation (of the curve's range) σ {stress:.1e}, α {alpha:.1e}, ΔT {heat:.1e}; with 4× finer substeps {fine_stress:.1e}, {fine_alpha:.1e}, {fine_heat:.1e}",
-                last.stress_true_Pa * 1e-6,
-                last.temperature_K
+                last.stress_true * 1e-6,
+                last.temperature
             );
             assert!(stress < 1e-3 && alpha < 1e-3 && heat < 1e-3, "{name} at {rate}");
             // First order in the substep (backward Euler): 4× finer, about 4× closer.
@@ -229,12 +229,12 @@ fn adiabatic_temperature_is_the_plastic_work_along_the_curve() {
         let curve = uniaxial_curve(&p.principal_law().unwrap(), &strains, &loading).unwrap();
         let kappa = p.taylor_quinney / (p.density * p.specific_heat);
         let (mut work, mut worst) = (0.0, 0.0_f64);
-        let rise = curve.last().unwrap().temperature_K - p.initial_temperature;
+        let rise = curve.last().unwrap().temperature - p.initial_temperature;
         for w in curve.windows(2) {
             work += 0.5
-                * (w[0].von_mises_Pa + w[1].von_mises_Pa)
+                * (w[0].von_mises + w[1].von_mises)
                 * (w[1].plastic_strain - w[0].plastic_strain);
-            let heated = w[1].temperature_K - p.initial_temperature;
+            let heated = w[1].temperature - p.initial_temperature;
             worst = worst.max((heated - kappa * work).abs() / rise);
         }
         println!("{name}: ΔT(0.3) = {rise:.3} K, β∫q dα/(ρ c_p) = {:.3} K, worst deviation {worst:.1e} of ΔT", kappa * work);

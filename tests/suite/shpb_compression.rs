@@ -114,7 +114,7 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
             initial_temperature: case.material.initial_temperature,
         };
         let point = uniaxial_curve(&law, &[1.0 - f[(1, 1)]], &loading).expect("driver")[0];
-        let sigma = point.stress_true_Pa;
+        let sigma = point.stress_true;
         let lateral = 0.5 * (f[(0, 0)] + f[(2, 2)]);
         d.f_a = d.f_a.max(rel(row.f_a_n, sigma * m.area0));
         d.f_i_volume = d.f_i_volume.max(rel(row.f_i_n, sigma * volume / row.height_m));
@@ -123,7 +123,7 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
         d.equilibrium = d.equilibrium.max(rel(row.f_t_n, row.f_i_n));
         d.lateral = d.lateral.max(rel(lateral - 1.0, point.lateral_stretch - 1.0));
         d.temperature =
-            d.temperature.max(rel(row.mean_temperature_k - t0, point.temperature_K - t0));
+            d.temperature.max(rel(row.mean_temperature_k - t0, point.temperature - t0));
     }
     eprintln!(
         "frictionless {mesh} {points:?} at {} m/s: |f_a/σA0 - 1| = {:.4}, |f_i/(σV/H) - 1| = {:.4}, \
@@ -304,7 +304,7 @@ fn rate_and_temperature_show_in_f_a_as_the_homogeneous_solution_predicts(
             rate_measure: RateMeasure::Engineering,
             initial_temperature: temperature,
         };
-        uniaxial_curve(&law, &[0.15], &loading).expect("driver")[0].stress_true_Pa
+        uniaxial_curve(&law, &[0.15], &loading).expect("driver")[0].stress_true
     };
     let rate_effect = (fast / slow, sigma(2.0 * 10.6476, 293.15) / sigma(10.6476, 293.15));
     let softening = (hot / slow, sigma(10.6476, 873.15) / sigma(10.6476, 293.15));
@@ -371,7 +371,7 @@ fn homogeneous_f_i(case: &Case, m: &ShpbModel) -> f64 {
         initial_temperature: case.material.initial_temperature,
     };
     let strain = 1.0 - mean_f(m)[(1, 1)];
-    let sigma = uniaxial_curve(&law, &[strain], &loading).expect("driver")[0].stress_true_Pa;
+    let sigma = uniaxial_curve(&law, &[strain], &loading).expect("driver")[0].stress_true;
     let (volume, height) = volume_and_height(m);
     sigma * volume / height
 }

@@ -24,7 +24,7 @@ fn signals_csv_gives_the_table1_curve() {
     let worst = rows
         .iter()
         .zip(&model)
-        .map(|(&i, m)| (r.stress_eng[i] / m.stress_eng_Pa - 1.0).abs())
+        .map(|(&i, m)| (r.stress_eng[i] / m.stress_eng - 1.0).abs())
         .fold(0.0_f64, f64::max);
     // Noise of 5e-6 strain is ≈ 1 % of the transmitted pulse; the filter halves it.
     assert!(rows.len() > 500 && worst < 0.02, "{} rows, worst {worst}", rows.len());

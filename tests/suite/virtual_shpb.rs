@@ -257,7 +257,7 @@ fn analysis_of_the_virtual_signals_recovers_the_frictionless_curve() {
         let homogeneous =
             uniaxial_curve(&law, &[1.0 - (-strain[i]).exp()], &UniaxialLoading::default())
                 .expect("driver")[0];
-        worst = worst.max((stress[i] / homogeneous.stress_true_Pa - 1.0).abs());
+        worst = worst.max((stress[i] / homogeneous.stress_true - 1.0).abs());
         compared += 1;
     }
     eprintln!(
