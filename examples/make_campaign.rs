@@ -22,7 +22,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use shpb_study::calibrate::objective::curve_stress;
+use shpb_study::calibrate::curve_stress;
 use shpb_study::calibrate::{Curve, CurveKind};
 use shpb_study::material::MaterialParams;
 use shpb_study::mesh::Symmetry;

@@ -1,17 +1,6 @@
-//! `shpb-study`: the command-line front end. Parsing and reporting only; the work is in the library.
+//! `shpb-study`: the command-line program; its front end (parsing and reporting) is the
+//! library's `command_line`, the work is in the library's layers.
 
-mod cli;
-
-use clap::Parser;
-use std::process::ExitCode;
-
-fn main() -> ExitCode {
-    let args = cli::Cli::parse();
-    match cli::dispatch(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(e.exit_code())
-        }
-    }
+fn main() -> std::process::ExitCode {
+    shpb_study::command_line()
 }

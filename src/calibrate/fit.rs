@@ -59,7 +59,7 @@ pub struct FitResult {
     /// L-BFGS iterations of the best run.
     pub iterations: u64,
     /// For each fitted parameter, the end of its [`Param::fit_range`] it sits at, judged on the
-    /// data's scale ([`bound_scale`]); `None` inside. Such a value is not an estimate.
+    /// data's scale (`bound_scale`); `None` inside. Such a value is not an estimate.
     pub bounds: Vec<Option<Bound>>,
 }
 

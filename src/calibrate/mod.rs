@@ -1,23 +1,23 @@
 //! Calibration of the J2 hardening law (Eq. 10) to a measured stress–strain curve (section 3.3,
 //! Fig. 5d): least squares against the homogeneous uniaxial driver of the law the solver runs,
 //! minimised with argmin's L-BFGS using exact gradients from dual numbers; an `analyze` output
-//! is fitted from where its specimen is in equilibrium ([`equilibrium`]), and a parameter that
+//! is fitted from where its specimen is in equilibrium (`equilibrium`), and a parameter that
 //! ends on its range's end is named ([`stats::bound_state`]).
 
-pub mod curve;
-pub mod equilibrium;
-pub mod fit;
+pub(crate) mod curve;
+pub(crate) mod equilibrium;
+pub(crate) mod fit;
 pub mod model_fit;
-pub mod objective;
-pub mod stats;
+pub(crate) mod objective;
+pub(crate) mod stats;
 
 pub use curve::{
-    Curve, CurveKind, FitStart, MIN_TEST_POINTS, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN,
-    TEST_COLUMN,
+    fit_warnings, Curve, CurveKind, FitStart, TestConditions, CELSIUS_AS_KELVIN_BELOW_K,
+    COLD_TEST_MARGIN_K, MIN_TEST_POINTS, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN,
 };
 pub use fit::{calibrate, calibrate_observed, fit_from, start_estimate, FitOptions, FitResult};
 pub use model_fit::{fit_campaign, fit_model, ModelFit, ModelFitError, ModelFitOptions};
-pub use objective::{ModelEvaluation, Objective, Param, MAX_FIT_PARAMETERS};
+pub use objective::{curve_stress, ModelEvaluation, Objective, Param, MAX_FIT_PARAMETERS};
 pub use stats::{bound_state, bound_state_scaled, Bound, Uncertainty};
 
 use crate::material::{MaterialError, ParamError};

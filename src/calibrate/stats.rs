@@ -42,7 +42,7 @@ impl Uncertainty {
     }
 
     /// Pairs `(i, j, corr)` with `i < j` whose |correlation| exceeds
-    /// [`IDENTIFIABLE_CORRELATION`]: not separately identifiable from these residuals.
+    /// `IDENTIFIABLE_CORRELATION`: not separately identifiable from these residuals.
     pub fn unidentifiable_pairs(&self) -> Vec<(usize, usize, f64)> {
         let Some(c) = &self.correlation else { return Vec::new() };
         let n = c.nrows();
@@ -77,7 +77,7 @@ impl Bound {
 /// [`bound_state_scaled`]) of an end is at that end.
 pub const BOUND_DISTANCE: f64 = 1e-3;
 
-/// The end of its range `[lower, upper]` a fitted `value` sits at: within [`BOUND_DISTANCE`] ×
+/// The end of its range `[lower, upper]` a fitted `value` sits at: within `BOUND_DISTANCE` ×
 /// (upper − lower) of it, or beyond it; `None` inside (and for a range that is not finite).
 pub fn bound_state(value: f64, lower: f64, upper: f64) -> Option<Bound> {
     bound_state_scaled(value, lower, upper, upper - lower)

@@ -57,4 +57,3 @@ pub(super) fn step_lines(out: &mut String, half_travel: f64, increments: usize) 
     out.push_str("*NODE PRINT,NSET=PLATEN,TOTALS=ONLY\nRF\n");
     out.push_str("*NODE PRINT,NSET=SURFACE\nU\n*END STEP\n");
 }
-

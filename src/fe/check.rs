@@ -126,4 +126,3 @@ mod tests {
         assert!(e.to_string().contains("loading.kind"), "{e}");
     }
 }
-

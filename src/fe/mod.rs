@@ -204,5 +204,4 @@ impl FeModel {
     pub fn travel(&self) -> f64 {
         2.0 * self.half_travel
     }
-
 }

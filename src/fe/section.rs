@@ -92,7 +92,6 @@ fn set_lines(out: &mut String, items: impl IntoIterator<Item = usize>) {
     }
 }
 
-
 /// The grid positions of the specimen's side (r = R) and top face (y = H/2), corner once.
 pub(super) fn surface_nodes(specimen: &Block) -> Vec<(usize, usize)> {
     let side = (0..=2 * specimen.ny).map(|j| (2 * specimen.nx, j));
@@ -101,7 +100,11 @@ pub(super) fn surface_nodes(specimen: &Block) -> Vec<(usize, usize)> {
 }
 
 /// `*ELEMENT` blocks; returns the specimen's top-row and outer-column elements.
-pub(super) fn element_lines(out: &mut String, specimen: &Block, platen: &Block) -> (Vec<usize>, Vec<usize>) {
+pub(super) fn element_lines(
+    out: &mut String,
+    specimen: &Block,
+    platen: &Block,
+) -> (Vec<usize>, Vec<usize>) {
     let (mut top, mut side) = (Vec::new(), Vec::new());
     let mut number = 0;
     out.push_str("*ELEMENT,TYPE=CAX8R,ELSET=SPECIMEN\n");
@@ -154,7 +157,6 @@ pub(super) fn surfaces_and_sets(
     out.push_str("*NSET,NSET=SURFACE\n");
     set_lines(out, surface_nodes(specimen).into_iter().map(|(i, j)| specimen.node(i, j)));
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -1,10 +1,12 @@
 //! Hexahedral specimen meshes (each element becomes one CPDI1 particle domain) and the
 //! background-grid presets of Table 2.
 
-pub mod cylinder;
-pub mod gmsh;
+pub(crate) mod cylinder;
+pub(crate) mod gmsh;
 pub mod hex;
-pub mod symmetry;
+pub(crate) mod symmetry;
+
+pub use gmsh::{parse_msh, read_msh};
 
 pub use cylinder::{cylinder, CylinderDivisions, SpecimenPreset};
 pub use symmetry::{symmetric_part, MeshPart, Symmetry};

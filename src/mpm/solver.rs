@@ -279,7 +279,7 @@ impl Solver {
     }
 
     /// The stable step of the contact springs in contact now on the nodal masses of the last
-    /// step, s ([`stability::spring_step_now`]); `None` before the first step, without contact,
+    /// step, s (`stability::spring_step_now`); `None` before the first step, without contact,
     /// or with no spring in contact.
     pub fn spring_step_now(&mut self) -> Option<f64> {
         let contact = self.contact.as_ref()?;

@@ -1,16 +1,18 @@
 //! Writers only: atomic file writes, CSV text, tables (CSV, Parquet), ParaView snapshots
 //! (VTU/PVD), plots (PNG/SVG), pictures of cell fields (PNG), self-contained HTML pages, the
-//! lock of a results folder, and numbers as a person reads them ([`number`]).
+//! lock of a results folder, and numbers as a person reads them (`number`).
 //! Nothing here knows of cases or studies.
 
 pub mod csv;
-pub mod frame;
-pub mod html;
-pub mod lock;
-pub mod number;
+pub(crate) mod frame;
+pub(crate) mod html;
+pub(crate) mod lock;
+pub(crate) mod number;
 pub mod picture;
 pub mod plot;
 pub mod vtu;
+
+pub use lock::LOCK_FILE;
 
 use std::io::Write;
 use std::path::Path;

@@ -140,8 +140,7 @@ pub fn compare(
         ..UniaxialLoading::default()
     };
     let points = uniaxial_curve(law, &strains, &loading)?;
-    let curve: (Vec<f64>, Vec<f64>) =
-        points.iter().map(|p| (p.strain_true, p.stress_true)).unzip();
+    let curve: (Vec<f64>, Vec<f64>) = points.iter().map(|p| (p.strain_true, p.stress_true)).unzip();
     let strain_true: Vec<f64> = range.iter().map(|&i| strain[i]).collect();
     let analysed: Vec<f64> = range.iter().map(|&i| response.stress_true[i]).collect();
     let homogeneous: Vec<f64> =

@@ -3,7 +3,7 @@
 //! in −y at the loading velocity), with the forces f_i, f_t and f_a of Eq. 14.
 //!
 //! With `loading.kind = "bars"` both planes are the ends of elastic bars instead
-//! ([`super::bars`]): their motion follows from their contact forces, and the model keeps the
+//! (`super::bars`): their motion follows from their contact forces, and the model keeps the
 //! bar waves and the gauge records.
 
 use super::bars::{record_samples, record_span, BarLoading, IncidentWave};

@@ -186,7 +186,7 @@ pub struct RunSummary {
 }
 
 /// The moment of contact, by which plots align runs (the seed paper's offset, Fig. 8 and 12):
-/// with the threshold 1 % of the run's peak f_i ([`crate::signal::onset::ONSET_FRACTION`]),
+/// with the threshold 1 % of the run's peak f_i (`crate::signal::onset::ONSET_FRACTION`),
 /// the first recorded time from which f_i and f_t both stay above it to the end of the run.
 /// A touch and bounce before that (point contact on coarse meshes) is not the onset; its
 /// start is `first_contact_s`.

@@ -158,7 +158,7 @@ impl BarWaves {
     /// ```
     ///
     /// averaged over the section with ∫ J0(pr) 2r dr / a² = 2 J1(pa)/(pa), in the real functions
-    /// E0, E1 of [`bessel_e`].
+    /// E0, E1 of `bessel_e`.
     pub fn amplitude_factors(&self, ka: f64, r: f64) -> (f64, f64) {
         if ka < 1e-3 {
             return (1.0, 1.0); // the long-wave limit, to O((ka)²) < 1e-6

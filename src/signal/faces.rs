@@ -72,8 +72,8 @@ pub struct FaceWaves {
 
 impl FaceWaves {
     /// Take the named `columns` from a table (a name is matched exactly, else ignoring case
-    /// and, for a default name, with [`HISTORY_PREFIX`]), the time converted to s. A time base
-    /// whose steps vary (within [`MAX_STEP_RATIO`] of the mean) is resampled linearly onto the
+    /// and, for a default name, with `HISTORY_PREFIX`), the time converted to s. A time base
+    /// whose steps vary (within `MAX_STEP_RATIO` of the mean) is resampled linearly onto the
     /// mean step; a gap, a step back or a strain beyond [`limits::MAX_GAUGE_STRAIN`] is
     /// refused naming its file line.
     pub fn from_columns(table: &Table, columns: &WaveColumns) -> Result<Self, SignalError> {

@@ -1,22 +1,25 @@
 //! SHPB signal analysis (section 3.2, Eq. 8): from the two bar gauges to the specimen's
 //! stress–strain curve.
 //!
-//! Pipeline: [`savgol`] smoothing → optional [`dispersion`] correction (first Pochhammer–Chree
-//! mode) → [`pulses`] windows (detected, given, or by cross-correlation) and alignment at the
-//! specimen faces → [`waves`] 1-wave stress and strain (Eq. 8), 2-/3-wave stresses, the strain
+//! Pipeline: `savgol` smoothing → optional `dispersion` correction (first Pochhammer–Chree
+//! mode) → `pulses` windows (detected, given, or by cross-correlation) and alignment at the
+//! specimen faces → `waves` 1-wave stress and strain (Eq. 8), 2-/3-wave stresses, the strain
 //! rate and the equilibrium check, summarised per record by [`Analysis::summary`];
-//! [`onset`] finds where a load is held (to align force records in time).
+//! `onset` finds where a load is held (to align force records in time).
 //! Sign convention: gauge strains tension positive, results compression positive.
 
-pub mod dispersion;
-pub mod faces;
-pub mod onset;
-pub mod pulses;
-pub mod savgol;
-pub mod setup;
+pub(crate) mod dispersion;
+pub(crate) mod faces;
+pub(crate) mod onset;
+pub(crate) mod pulses;
+pub(crate) mod savgol;
+pub(crate) mod setup;
 pub mod synthetic;
-pub mod table;
-pub mod waves;
+pub(crate) mod table;
+pub(crate) mod waves;
+
+pub use dispersion::{BarWaves, Shifter};
+pub use setup::Dispersion;
 
 pub use faces::{analyze_faces, FaceWaves, WaveColumns};
 use pulses::FaceRecords;

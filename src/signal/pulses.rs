@@ -74,7 +74,7 @@ pub struct GaugeSignals {
 
 impl GaugeSignals {
     /// The uniform sample interval Δt, s; the time column must increase by a constant step
-    /// (within 0.1 % of the median step, see [`uneven_sample`]), and every value must be finite.
+    /// (within 0.1 % of the median step, see `uneven_sample`), and every value must be finite.
     pub fn sample_interval(&self) -> Result<f64, SignalError> {
         let n = self.time.len();
         if self.incident.len() != n || self.transmitted.len() != n {

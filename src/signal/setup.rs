@@ -275,7 +275,7 @@ pub enum Dispersion {
     Bancroft,
     /// As `Bancroft`, and each frequency's amplitude scaled by Tyas & Pope's M1 (the gauge's
     /// surface strain to the section's mean stress over E), up to the frequency where M1 reaches
-    /// [`crate::signal::dispersion::MAX_AMPLITUDE_FACTOR`]; the components above it are removed.
+    /// `crate::signal::dispersion::MAX_AMPLITUDE_FACTOR`; the components above it are removed.
     #[serde(rename = "tyas_pope")]
     TyasPope,
 }
@@ -532,7 +532,7 @@ impl Setup {
     }
 
     /// What the rig gives that does not agree: a bar or striker whose E, ρ and c0 are all
-    /// given with E / (ρ c0²) more than [`WAVE_SPEED_MISMATCH`] from 1 (c0 is used for the
+    /// given with E / (ρ c0²) more than `WAVE_SPEED_MISMATCH` from 1 (c0 is used for the
     /// timing, E for the stress and the impedance E A / c0).
     pub fn warnings(&self) -> Vec<String> {
         let (b, s) = (&self.bars, &self.striker);

@@ -85,7 +85,7 @@ pub const PLATEAU: f64 = 0.5;
 
 impl SpecimenResponse {
     /// The samples of the loaded plateau: where the mean face force (F_front + F_back) / 2 is
-    /// at least [`PLATEAU`] of its peak.
+    /// at least `PLATEAU` of its peak.
     pub fn plateau(&self) -> Vec<usize> {
         let mean = |i: usize| 0.5 * (self.force_front[i] + self.force_back[i]);
         let n = self.force_front.len();

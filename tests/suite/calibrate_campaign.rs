@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use shpb_study::calibrate::objective::curve_stress;
+use shpb_study::calibrate::curve_stress;
 use shpb_study::calibrate::{Curve, CurveKind};
 use shpb_study::output::csv;
 use shpb_study::shpb::{run_case, Case};
@@ -306,8 +306,8 @@ impl shpb_study::study::CaseRunner for LinearInFriction {
 
 #[test]
 fn each_shot_gets_its_own_friction_and_a_delay_costs_no_run() {
-    use shpb_study::calibrate::model_fit::campaign::{Campaign, Shot};
-    use shpb_study::calibrate::model_fit::target::{Align, Signal, Target};
+    use shpb_study::calibrate::model_fit::{Align, Signal, Target};
+    use shpb_study::calibrate::model_fit::{Campaign, Shot};
     use shpb_study::calibrate::{fit_campaign, ModelFitOptions};
     // Two shots at 10 and 20 m/s with μ = 0.1 and 0.3, the second record 1 µs late; both start
     // at μ = 0.2. The fake's force is linear in μ and in time, so Gauss–Newton lands on both

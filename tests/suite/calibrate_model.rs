@@ -9,15 +9,15 @@
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use shpb_study::calibrate::model_fit::gauss_newton::FIRST_RADIUS;
-use shpb_study::calibrate::model_fit::params::{Bound, ModelParam, Unknown};
-use shpb_study::calibrate::model_fit::target::{Signal, Target};
+use shpb_study::calibrate::model_fit::FIRST_RADIUS;
+use shpb_study::calibrate::model_fit::{Bound, ModelParam, Unknown};
+use shpb_study::calibrate::model_fit::{Signal, Target};
 use shpb_study::calibrate::{calibrate, fit_model, Curve, CurveKind, FitOptions};
 use shpb_study::calibrate::{ModelFit, ModelFitOptions, Param};
 use shpb_study::material::MaterialParams;
 use shpb_study::output::csv;
-use shpb_study::shpb::analysis::initial_section;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr, LoadingKind};
+use shpb_study::shpb::initial_section;
 use shpb_study::shpb::{run_case, Case, Progress, RunSummary};
 use shpb_study::signal::Table;
 use shpb_study::study::{CaseRunner, SolverRunner};

@@ -60,7 +60,7 @@ pub fn compressed_snapshot(
     for _ in 0..steps {
         model.solver.step().unwrap();
     }
-    shpb_study::shpb::run::snapshot(&model)
+    shpb_study::shpb::snapshot(&model)
 }
 
 /// Run the shpb-study binary with `args`: its exit code and its stdout followed by its stderr.

@@ -396,7 +396,7 @@ fn every_shipped_study_expands_and_opens_with_its_header() {
     for line in ["# What it shows:", "# How long:", "# Run:", "# Open:"] {
         assert!(text.contains(line), "{} has {line:?}", campaign.display());
     }
-    let spec = shpb_study::calibrate::model_fit::spec::CampaignSpec::read(&campaign, None)
+    let spec = shpb_study::calibrate::model_fit::CampaignSpec::read(&campaign, None)
         .unwrap_or_else(|e| panic!("{}: {e}", campaign.display()));
     assert_eq!((spec.campaign.shots.len(), spec.campaign.curves.len()), (3, 1));
 }

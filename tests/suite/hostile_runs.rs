@@ -5,8 +5,8 @@
 //! 2 in seconds, without a panic and without echoing its input in full.
 
 use super::common::shpb_study;
-use shpb_study::shpb::summary::{RunStatus, VirtualShpbSummary, SUMMARY_FILE};
 use shpb_study::shpb::{Case, RunSummary};
+use shpb_study::shpb::{RunStatus, VirtualShpbSummary, SUMMARY_FILE};
 use shpb_study::study::store::{CaseRecord, CaseState};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -222,7 +222,7 @@ fn the_hostile_corpus_is_refused_with_its_reasons() {
 
 #[test]
 fn a_second_writer_of_a_results_folder_is_refused_and_a_dead_ones_lock_taken_over() {
-    use shpb_study::output::lock::LOCK_FILE;
+    use shpb_study::output::LOCK_FILE;
     let dir = scratch("lock");
     let curve = dir.join("curve.csv");
     let mut text = String::from("strain,stress_MPa\n");
@@ -275,7 +275,7 @@ fn a_30_kb_value_is_not_echoed_in_full() {
 
 #[test]
 fn a_run_that_fails_after_its_checks_keeps_the_finished_one_and_files_its_own_aside() {
-    use shpb_study::shpb::run::FAILED_RUN_DIR;
+    use shpb_study::shpb::FAILED_RUN_DIR;
     let dir = scratch("failed");
     let (case, out) = (dir.join("case.toml"), dir.join("out"));
     let run = || shpb_study(&["run", case.to_str().unwrap(), "-o", out.to_str().unwrap()]);

@@ -1,7 +1,7 @@
 //! Gmsh .msh 4.1 import: the hand-written fixture imports intact, bad files give located errors.
 
 use nalgebra::Vector3;
-use shpb_study::mesh::gmsh::{parse_msh, read_msh};
+use shpb_study::mesh::{parse_msh, read_msh};
 use shpb_study::mesh::{specimen_mesh, MeshError};
 use std::path::{Path, PathBuf};
 

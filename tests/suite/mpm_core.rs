@@ -4,7 +4,7 @@
 use crate::common::{box_mesh, lcg};
 use nalgebra::{Matrix3, Vector3};
 use shpb_study::material::NeoHooke;
-use shpb_study::mpm::grid::NodeMotion;
+use shpb_study::mpm::NodeMotion;
 use shpb_study::mpm::{Grid, Particles, Solver};
 
 fn steel() -> NeoHooke {

@@ -3,7 +3,7 @@
 //! that names the file, never a panic.
 
 use shpb_study::output::vtu::{write_pvd, write_vtu, VtuFormat, VtuPiece};
-use shpb_study::shpb::vtu_read::{parse_pvd, parse_vtu, read_vtu};
+use shpb_study::shpb::{parse_pvd, parse_vtu, read_vtu};
 use std::path::{Path, PathBuf};
 
 fn dir() -> PathBuf {

@@ -122,8 +122,7 @@ fn deviations_from_homogeneous(case: &Case) -> (Deviations, Vec<HistoryRow>) {
             d.f_i_area.max(rel(row.f_i_n, sigma * m.area0 * point.lateral_stretch.powi(2)));
         d.equilibrium = d.equilibrium.max(rel(row.f_t_n, row.f_i_n));
         d.lateral = d.lateral.max(rel(lateral - 1.0, point.lateral_stretch - 1.0));
-        d.temperature =
-            d.temperature.max(rel(row.mean_temperature_k - t0, point.temperature - t0));
+        d.temperature = d.temperature.max(rel(row.mean_temperature_k - t0, point.temperature - t0));
     }
     eprintln!(
         "frictionless {mesh} {points:?} at {} m/s: |f_a/σA0 - 1| = {:.4}, |f_i/(σV/H) - 1| = {:.4}, \

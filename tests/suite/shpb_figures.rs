@@ -13,9 +13,9 @@ use shpb_study::output::picture::{
 };
 use shpb_study::output::plot::{figure_size, grid_size};
 use shpb_study::shpb::case::{AutoKeyword, AutoOr};
-use shpb_study::shpb::figures::{render_specimen, Force, ForceAxis, ForceHistory};
-use shpb_study::shpb::render::{render_run, RenderOptions};
-use shpb_study::shpb::vtu_read::read_vtu;
+use shpb_study::shpb::read_vtu;
+use shpb_study::shpb::{render_run, RenderOptions};
+use shpb_study::shpb::{render_specimen, Force, ForceAxis, ForceHistory};
 use shpb_study::shpb::{run_case, Case, ContactOnset, RunSummary};
 use shpb_study::study::store::CaseRecord;
 use shpb_study::study::{write_study_plots, CONVERGENCE_PLOT};

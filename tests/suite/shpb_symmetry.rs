@@ -8,9 +8,9 @@ use shpb_study::mpm::ContactPoints;
 use shpb_study::output::vtu::VtuPiece;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr, LoadingKind};
 use shpb_study::shpb::model::{self, ShpbModel};
-use shpb_study::shpb::run::snapshot;
-use shpb_study::shpb::summary::{BAR_HISTORY_COLUMNS, HISTORY_COLUMNS};
+use shpb_study::shpb::snapshot;
 use shpb_study::shpb::Case;
+use shpb_study::shpb::{BAR_HISTORY_COLUMNS, HISTORY_COLUMNS};
 use std::collections::HashMap;
 
 /// B1 (n = 6) on G3 with friction, faces, dt "auto", for `end_time` s.

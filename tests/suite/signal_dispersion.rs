@@ -5,9 +5,9 @@
 
 use std::f64::consts::PI;
 
-use shpb_study::signal::dispersion::{BarWaves, Shifter};
 use shpb_study::signal::synthetic::{dispersed_gauge_signals, gauge_signals, Loading};
 use shpb_study::signal::{analyze, Setup};
+use shpb_study::signal::{BarWaves, Shifter};
 
 /// J_n(x) = (1/π) ∫₀^π cos(nτ − x sin τ) dτ and I_n(x) = (1/π) ∫₀^π e^{x cos τ} cos(nτ) dτ by the
 /// trapezoidal rule, which converges geometrically for these periodic integrands (A&S 9.1.21,
@@ -274,5 +274,5 @@ fn the_amplitude_correction_scales_each_frequency_by_m1() {
     let worst = x.iter().zip(&y).fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
     assert!(worst < 2e-3, "{worst}");
     let keyed = Setup::from_toml("[filter]\ndispersion = \"tyas_pope\"\n").unwrap();
-    assert_eq!(keyed.filter.dispersion, shpb_study::signal::setup::Dispersion::TyasPope);
+    assert_eq!(keyed.filter.dispersion, shpb_study::signal::Dispersion::TyasPope);
 }

@@ -9,7 +9,7 @@ use shpb_study::mesh::specimen_mesh;
 use shpb_study::output::atomic_write;
 use shpb_study::shpb::case::{AutoKeyword, AutoOr, LoadingKind};
 use shpb_study::shpb::model::{self, ShpbModel};
-use shpb_study::shpb::summary::VirtualShpbSummary;
+use shpb_study::shpb::VirtualShpbSummary;
 use shpb_study::shpb::{run_case, Case, HistoryRow, Progress, RunStatus, RunSummary};
 use shpb_study::signal::Table;
 use shpb_study::study::{case_id, expand, run_study, CaseRunner, RunOptions, StudySpec};
@@ -426,7 +426,7 @@ fn a_measured_incident_pulse_drives_the_bars() {
     // The record starts 10 µs before the first sample (a quiet lead-in of the pulse file):
     // the measured run's face time lags the striker's by that lead-in.
     let (t, e_r) = (column(&h, "time_s"), column(&h, "strain_reflected"));
-    let lag = shpb_study::shpb::bars::RECORD_LEAD_IN;
+    let lag = shpb_study::shpb::RECORD_LEAD_IN;
     let at = |rows: &[HistoryRow], time: f64| {
         let r =
             rows.iter().min_by(|a, b| (a.time_s - time).abs().total_cmp(&(b.time_s - time).abs()));

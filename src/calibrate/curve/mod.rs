@@ -81,7 +81,7 @@ pub enum FitStart {
     /// From this strain on (`--from-strain`; 0: every point of the loading branch).
     Strain(f64),
     /// An `analyze` output (a time series with an `equilibrium_ratio` column) from where its
-    /// specimen is in equilibrium ([`super::equilibrium`]); any other curve from its start.
+    /// specimen is in equilibrium (`super::equilibrium`); any other curve from its start.
     Equilibrium,
 }
 

@@ -6,7 +6,10 @@ use crate::limits;
 use crate::material::RateMeasure;
 use crate::signal::Table;
 
-use super::{Curve, CurveKind, FitStart, MIN_TEST_POINTS, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN, TEST_COLUMN};
+use super::{
+    Curve, CurveKind, FitStart, MIN_TEST_POINTS, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN,
+    TEST_COLUMN,
+};
 use crate::calibrate::equilibrium::{equilibrium_start, EQUILIBRIUM_COLUMN, EQUILIBRIUM_TOLERANCE};
 use crate::calibrate::CalibrateError;
 

@@ -5,29 +5,35 @@
 //! 1-wave analysis, which assumes a homogeneous, frictionless, inertia-free specimen.
 //!
 //! Flow ([`fit_campaign`]; [`fit_model`] is a campaign of one shot): each record is compared
-//! on its own time base inside its window ([`target`]) and weighted by its noise
-//! ([`campaign`], [`noise`]); the unknowns — shared law parameters and friction, per shot a
+//! on its own time base inside its window (`target`) and weighted by its noise
+//! (`campaign`, `noise`); the unknowns — shared law parameters and friction, per shot a
 //! friction and a trigger delay on request — live in scaled coordinates with a box
-//! ([`params`]); every parameter point is one case per shot of the study engine, run in
-//! parallel batches (or one SLURM job array per batch, [`executor`]) and never twice
-//! ([`evaluate`]); gradients by finite differences with a step
-//! from the run's own noise level ([`fd`]); Gauss–Newton or argmin's L-BFGS with a
-//! backtracking line search inside the box ([`solve`]); standard errors and correlations from
-//! the final Jacobian ([`super::stats`]); the verdict compares every record's residual with its
-//! noise ([`verdict`]).
+//! (`params`); every parameter point is one case per shot of the study engine, run in
+//! parallel batches (or one SLURM job array per batch, `executor`) and never twice
+//! (`evaluate`); gradients by finite differences with a step
+//! from the run's own noise level (`fd`); Gauss–Newton or argmin's L-BFGS with a
+//! backtracking line search inside the box (`solve`); standard errors and correlations from
+//! the final Jacobian (`super::stats`); the verdict compares every record's residual with its
+//! noise (`verdict`).
 
-pub mod campaign;
-pub mod evaluate;
-pub mod executor;
-pub mod fd;
-pub mod gauss_newton;
-pub mod noise;
-pub mod one_wave;
-pub mod params;
-pub mod solve;
-pub mod spec;
-pub mod target;
-pub mod verdict;
+pub(crate) mod campaign;
+pub(crate) mod evaluate;
+pub(crate) mod executor;
+pub(crate) mod fd;
+pub(crate) mod gauss_newton;
+pub(crate) mod noise;
+pub(crate) mod one_wave;
+pub(crate) mod params;
+pub(crate) mod solve;
+pub(crate) mod spec;
+pub(crate) mod target;
+pub(crate) mod verdict;
+
+pub use campaign::{Campaign, Shot};
+pub use gauss_newton::FIRST_RADIUS;
+pub use params::{Bound, ModelParam, Unknown};
+pub use spec::CampaignSpec;
+pub use target::{Align, Signal, Target};
 
 use std::path::Path;
 use std::time::Instant;
@@ -45,13 +51,13 @@ use crate::study::{CaseRunner, StudyError};
 
 use super::stats::Uncertainty;
 use super::CalibrateError;
-use campaign::{Campaign, Prepared, Shot};
+use campaign::Prepared;
 use evaluate::{Evaluated, Evaluator, Outcome};
 use executor::Executor;
 use fd::{linearize, Scheme};
-use params::{Bound, Coordinates, ModelParam, Unknown};
+use params::Coordinates;
 use solve::{minimise, FailedEvaluation, IterationRecord, Method, SolveOptions};
-use target::{Align, Signal, Target, Window};
+use target::Window;
 use verdict::Verdict;
 
 pub use evaluate::FitProgress;

@@ -93,7 +93,7 @@ impl Signal {
     }
 
     /// The file of a run folder that holds the model's signal: history.csv for the forces,
-    /// [`SIGNALS_FILE`] for the gauges.
+    /// `SIGNALS_FILE` for the gauges.
     pub fn run_file(self) -> &'static str {
         if self.is_gauge() {
             SIGNALS_FILE
@@ -174,7 +174,7 @@ impl Target {
     /// Refuse a target in other units than the model's: a gauge record beyond an elastic
     /// bar's strain (microstrain, volts; the check of `analyze`, [`check_gauge_strain`], in
     /// bridge volts when `case`'s gauges have a gauge factor) and a force whose peak stays
-    /// below [`MIN_FORCE_OF_YIELD`] of `case`'s yield force on the initial section `area0`
+    /// below `MIN_FORCE_OF_YIELD` of `case`'s yield force on the initial section `area0`
     /// (m², as a run builds the specimen: kN under an N header).
     pub fn check_units(&self, case: &Case, area0: f64) -> Result<(), ModelFitError> {
         let refused = |e: crate::signal::SignalError| ModelFitError::Target(e.to_string());
@@ -306,7 +306,7 @@ pub enum Align {
     /// The model's time is the target's time.
     #[default]
     None,
-    /// Shift the model so that its onset coincides with the target's ([`onset`]).
+    /// Shift the model so that its onset coincides with the target's (`onset`).
     Onset,
 }
 

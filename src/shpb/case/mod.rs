@@ -222,7 +222,7 @@ pub struct ContactSpec {
     pub points: ContactPoints,
     /// What bounds the automatic time step besides the grid: `"nodal"` (the default) the
     /// contact springs on the lumped nodal masses they load, with the grid's own frequency (a
-    /// Gershgorin bound, [`crate::mpm::stability`]; for `points = "material_points"` the point
+    /// Gershgorin bound, `crate::mpm::stability`; for `points = "material_points"` the point
     /// limit below, or where the ends in contact at the start are not flat); `"points"` the
     /// lightest contact point's spring limit 2√(m_c/κ_c) (conservative: 1.4–2.3 × as many
     /// steps on B3–B6, since the springs act on nodes that carry several points' mass). An
@@ -305,7 +305,7 @@ pub struct TimeSpec {
     /// Safety factor on the stable time step for `dt = "auto"`, in (0, 1]: a number multiplies
     /// the smaller of the grid and penalty limits; `"auto"` (the default) takes each limit with
     /// the factor `studies/numerics/stability.toml` justifies
-    /// ([`crate::shpb::time_step::StableTimeStep::step`]).
+    /// (`crate::shpb::time_step::StableTimeStep::step`).
     pub safety: AutoOr<f64>,
 }
 
