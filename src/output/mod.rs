@@ -34,14 +34,14 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// The file (not a folder) at `dir` or at one of its parents, if one is there: what stops
 /// `create_dir_all(dir)`.
-pub fn file_in_the_way(dir: &Path) -> Option<&Path> {
+pub(crate) fn file_in_the_way(dir: &Path) -> Option<&Path> {
     dir.ancestors()
         .filter(|p| !p.as_os_str().is_empty())
         .find(|p| std::fs::metadata(p).is_ok_and(|m| !m.is_dir()))
 }
 
 /// Remove the files `names` from `dir`; a file that is not there is fine.
-pub fn remove_files<'a>(
+pub(crate) fn remove_files<'a>(
     dir: &Path,
     names: impl IntoIterator<Item = &'a str>,
 ) -> std::io::Result<()> {

@@ -27,7 +27,9 @@ pub const TRANSMISSION: usize = 0;
 pub const INCIDENT: usize = 1;
 
 /// The validated material law of `case` (a bad `[material]` value is a case error).
-pub fn built_material(case: &Case) -> Result<Box<dyn crate::material::Material>, ModelError> {
+pub(crate) fn built_material(
+    case: &Case,
+) -> Result<Box<dyn crate::material::Material>, ModelError> {
     Ok(case.material.build().map_err(|e| CaseError::Invalid {
         key: "material".into(),
         value: format!("{:?}", case.material),
@@ -316,7 +318,7 @@ impl ShpbModel {
 /// The initial volume `V0` (m³) and height `l0` (m) of `particles` (the modelled part with
 /// `specimen.symmetry`): the volume of the domains and the extent of their corners along y
 /// (`A0 = V0 / l0`).
-pub fn specimen_size(particles: &Particles) -> (f64, f64) {
+pub(crate) fn specimen_size(particles: &Particles) -> (f64, f64) {
     let [lo, hi] = particles.corner_bounds();
     let volume0: f64 = particles.domain.iter().map(|d| d.volume).sum();
     (volume0, hi.y - lo.y)
@@ -404,7 +406,7 @@ fn check_size(
 /// Refuse a specimen whose mesh spans more across the axis (x, z; `extent` is its box's size,
 /// m) than `bars.diameter`: the specimen sits on the bar face. The mesh's real extent, not the
 /// nominal `specimen.diameter` (a mesh file has its own size).
-pub fn check_within_bars(case: &Case, extent: Vector3<f64>) -> Result<(), CaseError> {
+pub(crate) fn check_within_bars(case: &Case, extent: Vector3<f64>) -> Result<(), CaseError> {
     let across = extent.x.max(extent.z);
     if across <= case.bars.diameter * (1.0 + 1e-9) {
         return Ok(());
@@ -464,7 +466,7 @@ fn share(drive: ImpedanceDrive, factor: f64) -> ImpedanceDrive {
 
 /// s_t: the plane y = y_min, normal +y, fixed; s_i: y = y_max at t = 0, normal −y, moving at
 /// `velocity` (m/s) towards s_t.
-pub fn shpb_planes(y_min: f64, y_max: f64, velocity: f64) -> Vec<RigidPlane> {
+pub(crate) fn shpb_planes(y_min: f64, y_max: f64, velocity: f64) -> Vec<RigidPlane> {
     let plane = |y: f64, ny: f64, vy: f64| RigidPlane {
         origin0: Vector3::new(0.0, y, 0.0),
         normal: Unit::new_normalize(Vector3::new(0.0, ny, 0.0)),

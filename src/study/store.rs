@@ -168,12 +168,12 @@ pub const TABLE_FILES: [&str; 3] = ["summary.csv", "summary.parquet", "histories
 
 /// Remove the tables (and `also`, e.g. plots) from `out_dir`, so that a run that stops before
 /// rebuilding them never leaves an earlier study's tables looking complete.
-pub fn remove_tables(out_dir: &Path, also: &[&str]) -> std::io::Result<()> {
+pub(crate) fn remove_tables(out_dir: &Path, also: &[&str]) -> std::io::Result<()> {
     remove_files(out_dir, TABLE_FILES.iter().chain(also).copied())
 }
 
 /// Rebuild summary.csv, summary.parquet and histories.parquet in `out_dir` from the case folders.
-pub fn write_study_tables(out_dir: &Path, cases: &[CaseRecord]) -> Result<(), FrameError> {
+pub(crate) fn write_study_tables(out_dir: &Path, cases: &[CaseRecord]) -> Result<(), FrameError> {
     let polars_err = |path: &Path| {
         let path = path.to_path_buf();
         move |source| FrameError::Polars { path, source }
@@ -189,7 +189,7 @@ pub fn write_study_tables(out_dir: &Path, cases: &[CaseRecord]) -> Result<(), Fr
 
 /// The summary table: case_id, one column per swept path, status, error, warnings, counts and
 /// forces.
-pub fn summary_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
+pub(crate) fn summary_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
     let states: Vec<CaseState> = cases.iter().map(CaseRecord::state).collect();
     let summaries: Vec<Option<&RunSummary>> = states
         .iter()
@@ -275,7 +275,7 @@ fn param_columns(cases: &[CaseRecord]) -> Vec<Column> {
 
 /// The long-format history table: case_id, then the history columns (the documented
 /// [`HISTORY_COLUMNS`] first, then any others a runner wrote; null where a case lacks one).
-pub fn histories_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
+pub(crate) fn histories_frame(cases: &[CaseRecord]) -> PolarsResult<DataFrame> {
     let histories: Vec<(&str, Table)> =
         cases.iter().filter_map(|c| Some((c.case_id.as_str(), c.history()?))).collect();
     let mut names: Vec<String> = HISTORY_COLUMNS.iter().map(|s| s.to_string()).collect();

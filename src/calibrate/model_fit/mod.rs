@@ -236,7 +236,7 @@ impl ModelFit {
 /// Check the signals against the case: gauge signals need a bar-loaded case (the virtual
 /// SHPB, `[loading] kind = "bars"`), and they are on the incident gauge's time base while the
 /// forces are on the simulation's, so one target holds one kind.
-pub fn check_signals(case: &Case, signals: &[Signal]) -> Result<(), ModelFitError> {
+pub(crate) fn check_signals(case: &Case, signals: &[Signal]) -> Result<(), ModelFitError> {
     let Some(gauge) = signals.iter().find(|s| s.is_gauge()) else { return Ok(()) };
     if case.loading.kind != LoadingKind::Bars {
         return Err(ModelFitError::BadOption(format!(
@@ -436,7 +436,7 @@ pub fn fit_model(
 
 /// The campaign of the one shot `base` with its record `target`, in `options.window`, aligned
 /// by `options.align`.
-pub fn one_shot(base: &Case, target: Target, options: &ModelFitOptions) -> Campaign {
+pub(crate) fn one_shot(base: &Case, target: Target, options: &ModelFitOptions) -> Campaign {
     let shot = Shot {
         name: base.name.clone(),
         case: base.clone(),

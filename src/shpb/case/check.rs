@@ -77,7 +77,7 @@ impl Case {
     /// saturation stresses below Young's modulus, an explicit dt and the history interval
     /// within the end time, at most [`limits::MAX_STEPS`] steps of an explicit dt and
     /// [`limits::MAX_HISTORY_ROWS`] history rows, the grid of a preset specimen
-    /// ([`check_grid`]) and its symmetry (element faces on the mirror planes).
+    /// (`check_grid`) and its symmetry (element faces on the mirror planes).
     /// [`Case::from_path`] and [`crate::shpb::ShpbModel::new`] run both.
     pub fn check_consistency(&self) -> Result<(), CaseError> {
         self.material.validate().map_err(material_error)?;

@@ -7,9 +7,10 @@ mod check;
 mod error;
 mod parse;
 
-pub use check::{check_folder_name, check_grid, is_mesh_preset};
+pub(crate) use check::{check_folder_name, check_grid, is_mesh_preset};
 pub use error::CaseError;
-pub use parse::{parse_text, parse_text_seed, Format};
+pub(crate) use parse::parse_text_seed;
+pub use parse::{parse_text, Format};
 
 use crate::material::MaterialParams;
 use crate::mesh::Symmetry;
