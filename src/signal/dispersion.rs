@@ -66,9 +66,10 @@ impl BarWaves {
     /// The wave speeds for Poisson's ratio `poisson_ratio` in (0, 0.5).
     pub fn new(poisson_ratio: f64) -> Result<Self, SignalError> {
         if !(poisson_ratio > 0.0 && poisson_ratio < 0.5) {
-            return Err(SignalError::Setup(format!(
-                "bars.poisson_ratio must lie in (0, 0.5), got {poisson_ratio}"
-            )));
+            return Err(SignalError::rule(
+                &["bars.poisson_ratio"],
+                format!("bars.poisson_ratio must lie in (0, 0.5), got {poisson_ratio}"),
+            ));
         }
         let nu = poisson_ratio;
         Ok(Self {
@@ -341,7 +342,7 @@ impl Shifter {
         let mut buffer = vec![0.0; self.padded];
         buffer[..self.samples].copy_from_slice(signal);
         let mut spectrum = forward.make_output_vec();
-        let fft_failed = |e: realfft::FftError| SignalError::Setup(format!("FFT: {e}"));
+        let fft_failed = |e: realfft::FftError| SignalError::Fft(e.to_string());
         forward.process(&mut buffer, &mut spectrum).map_err(fft_failed)?;
         for (j, ((x, w), s)) in spectrum.iter_mut().zip(&self.omega).zip(&self.slowness).enumerate()
         {

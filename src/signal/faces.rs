@@ -220,10 +220,13 @@ fn check_face_setup(setup: &Setup) -> Result<(), SignalError> {
         (p.align == Alignment::CrossCorrelation, "pulse.align"),
     ];
     match refused.iter().find(|(set, _)| *set) {
-        Some((_, key)) => Err(SignalError::Setup(format!(
-            "{key} places pulses between the gauges and the specimen; the waves of a record at \
-             the faces are there already: leave it out of the setup"
-        ))),
+        Some((_, key)) => Err(SignalError::rule(
+            &[key],
+            format!(
+                "{key} places pulses between the gauges and the specimen; the waves of a record \
+                 at the faces are there already: leave it out of the setup"
+            ),
+        )),
         None => Ok(()),
     }
 }

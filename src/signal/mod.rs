@@ -33,9 +33,29 @@ use crate::limits;
 /// Why a signal analysis failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SignalError {
-    /// The setup file is malformed or unphysical.
+    /// The setup file is malformed: TOML syntax, an unknown key or a wrong type (the parser's
+    /// message, with its line).
     #[error("setup: {0}")]
     Setup(String),
+    /// A setup value outside its allowed range.
+    #[error("setup: {key} = {value}: {allowed}")]
+    SetupValue {
+        /// Dotted key, e.g. `striker.velocity`.
+        key: String,
+        /// The value as given.
+        value: String,
+        /// The allowed range and why, e.g. `must be > 0 and <= 100 m/s (…)`.
+        allowed: String,
+    },
+    /// Setup values that do not fit together or with the record: a gauge beyond its bar's
+    /// end, a window that ends before it starts, two keys that place the same window.
+    #[error("setup: {message}")]
+    SetupRule {
+        /// The dotted keys the rule names, the refused one first.
+        keys: Vec<String>,
+        /// The rule and the values that break it.
+        message: String,
+    },
     /// The filter window is even or not longer than the polynomial order.
     #[error("filter window of {window} samples must be odd and longer than the order {order}")]
     FilterWindow {
@@ -163,6 +183,22 @@ pub enum SignalError {
     /// A column of the input table is missing or malformed.
     #[error(transparent)]
     Table(#[from] TableError),
+    /// The Fourier transform of the dispersion correction refused its buffers.
+    #[error("FFT: {0}")]
+    Fft(String),
+}
+
+impl SignalError {
+    /// The setup value `value` of `key` outside its `range` (the range's own key or another
+    /// that shares it).
+    pub fn out_of_range(key: &str, value: f64, range: &limits::Range) -> Self {
+        Self::SetupValue { key: key.into(), value: limits::number(value), allowed: range.allowed() }
+    }
+
+    /// The setup rule `message` broken by the values of `keys` (the refused one first).
+    pub fn rule(keys: &[&str], message: String) -> Self {
+        Self::SetupRule { keys: keys.iter().map(|k| k.to_string()).collect(), message }
+    }
 }
 
 /// The result of [`analyze`]: the smoothed gauge strains, the windows and the response.

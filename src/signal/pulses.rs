@@ -241,10 +241,13 @@ pub fn delays(
     }
     if let Some(t) = p.transmitted_start {
         if t < t_incident {
-            return Err(SignalError::Setup(format!(
-                "pulse.transmitted_start = {t:e} s is before the incident window's start \
-                 ({t_incident:e} s)"
-            )));
+            return Err(SignalError::rule(
+                &["pulse.transmitted_start"],
+                format!(
+                    "pulse.transmitted_start = {t:e} s is before the incident window's start \
+                     ({t_incident:e} s)"
+                ),
+            ));
         }
         delays.transmitted = t - t_incident;
     }

@@ -357,29 +357,29 @@ impl Setup {
         ];
         for (range, key, value) in ranges {
             if !range.contains(value) {
-                let value = limits::number(value);
-                return Err(SignalError::Setup(format!("{key} = {value}: {}", range.allowed())));
+                return Err(SignalError::out_of_range(key, value, range));
             }
         }
         self.validate_striker()?;
-        for (name, distance, bar, length) in [
+        for (gauge, distance, bar, length) in [
             (
-                "incident_distance",
+                "gauges.incident_distance",
                 self.gauges.incident_distance,
                 "bars.incident_length",
                 self.bars.incident_length(),
             ),
             (
-                "transmitted_distance",
+                "gauges.transmitted_distance",
                 self.gauges.transmitted_distance,
                 "bars.transmitted_length",
                 self.bars.transmitted_length(),
             ),
         ] {
             if distance >= length {
-                return Err(SignalError::Setup(format!(
-                    "gauges.{name} = {distance} m must be shorter than the bar ({bar} = {length} m)"
-                )));
+                return Err(SignalError::rule(
+                    &[gauge, bar],
+                    format!("{gauge} = {distance} m must be shorter than the bar ({bar} = {length} m)"),
+                ));
             }
         }
         let (order, window) = (self.filter.order, self.filter.window);
@@ -408,12 +408,7 @@ impl Setup {
             (&limits::EXCITATION, self.gauges.excitation),
         ] {
             if let Some(v) = value.filter(|v| !range.contains(*v)) {
-                let v = limits::number(v);
-                return Err(SignalError::Setup(format!(
-                    "{} = {v}: {}",
-                    range.key,
-                    range.allowed()
-                )));
+                return Err(SignalError::out_of_range(range.key, v, range));
             }
         }
         self.validate_windows()?;
@@ -442,21 +437,19 @@ impl Setup {
         ];
         for (range, value) in ranges.into_iter().flatten() {
             if !range.contains(value) {
-                let value = limits::number(value);
-                return Err(SignalError::Setup(format!(
-                    "{} = {value}: {}",
-                    range.key,
-                    range.allowed()
-                )));
+                return Err(SignalError::out_of_range(range.key, value, range));
             }
         }
         let duration = self.striker_pulse_duration();
         if s.rise_time > duration {
-            return Err(SignalError::Setup(format!(
-                "striker.rise_time = {}: must be <= the striker's pulse duration 2 L / c = {} s",
-                limits::number(s.rise_time),
-                limits::approx(duration)
-            )));
+            return Err(SignalError::SetupValue {
+                key: "striker.rise_time".into(),
+                value: limits::number(s.rise_time),
+                allowed: format!(
+                    "must be <= the striker's pulse duration 2 L / c = {} s",
+                    limits::approx(duration)
+                ),
+            });
         }
         Ok(())
     }
@@ -466,27 +459,32 @@ impl Setup {
     fn validate_windows(&self) -> Result<(), SignalError> {
         let p = &self.pulse;
         let times = [
-            ("incident_start", p.incident_start),
-            ("incident_end", p.incident_end),
-            ("reflected_start", p.reflected_start),
-            ("transmitted_start", p.transmitted_start),
+            ("pulse.incident_start", p.incident_start),
+            ("pulse.incident_end", p.incident_end),
+            ("pulse.reflected_start", p.reflected_start),
+            ("pulse.transmitted_start", p.transmitted_start),
         ];
-        if let Some((name, Some(value))) =
+        if let Some((key, Some(value))) =
             times.iter().find(|(_, v)| v.is_some_and(|t| !t.is_finite()))
         {
-            return Err(SignalError::Setup(format!(
-                "pulse.{name} must be a finite time in s, got {value}"
-            )));
+            return Err(SignalError::rule(
+                &[key],
+                format!("{key} must be a finite time in s, got {value}"),
+            ));
         }
         if let (Some(start), Some(end)) = (p.incident_start, p.incident_end) {
             if end <= start {
-                return Err(SignalError::Setup(format!(
-                    "pulse.incident_end = {end} s must be after pulse.incident_start = {start} s"
-                )));
+                return Err(SignalError::rule(
+                    &["pulse.incident_end", "pulse.incident_start"],
+                    format!(
+                        "pulse.incident_end = {end} s must be after pulse.incident_start = {start} s"
+                    ),
+                ));
             }
         }
         if p.reflected_start.is_some() && p.align == Alignment::CrossCorrelation {
-            return Err(SignalError::Setup(
+            return Err(SignalError::rule(
+                &["pulse.reflected_start", "pulse.align"],
                 "pulse.reflected_start and pulse.align = \"cross_correlation\" both place the \
                  reflected window: give one"
                     .to_string(),
@@ -569,7 +567,8 @@ impl Setup {
                 };
                 Ok(Some(arms / (k * u)))
             }
-            _ => Err(SignalError::Setup(
+            _ => Err(SignalError::rule(
+                &["gauges.gauge_factor", "gauges.excitation"],
                 "voltage input needs both gauges.gauge_factor and gauges.excitation, positive"
                     .to_string(),
             )),

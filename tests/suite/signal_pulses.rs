@@ -140,16 +140,31 @@ fn overlapping_pulses_short_records_and_uneven_time_are_rejected() {
 
 #[test]
 fn bad_setups_and_tables_give_clear_errors() {
-    assert!(matches!(Setup::from_toml("[bars]\ndensity = -1.0\n"), Err(SignalError::Setup(_))));
+    assert_eq!(
+        Setup::from_toml("[bars]\ndensity = -1.0\n"),
+        Err(SignalError::SetupValue {
+            key: "bars.density".into(),
+            value: "-1".into(),
+            allowed: shpb_study::limits::BAR_DENSITY.allowed(),
+        })
+    );
     assert!(matches!(Setup::from_toml("[bars]\ncolour = 1\n"), Err(SignalError::Setup(_))));
     assert!(matches!(
         Setup::from_toml("[filter]\nwindow = 30\n"),
         Err(SignalError::FilterWindow { .. })
     ));
-    assert!(matches!(
-        Setup::from_toml("[gauges]\ngauge_factor = 2.0\n"),
-        Err(SignalError::Setup(_))
-    ));
+    let Err(SignalError::SetupRule { keys, .. }) =
+        Setup::from_toml("[gauges]\ngauge_factor = 2.0\n")
+    else {
+        panic!("a gauge factor without an excitation is refused by the voltage rule");
+    };
+    assert_eq!(keys, ["gauges.gauge_factor", "gauges.excitation"]);
+    let Err(SignalError::SetupRule { keys, .. }) =
+        Setup::from_toml("[bars]\nlength = 0.5\n[gauges]\nincident_distance = 0.6\n")
+    else {
+        panic!("a gauge beyond its bar's end is refused");
+    };
+    assert_eq!(keys, ["gauges.incident_distance", "bars.incident_length"]);
     let missing = Table::parse("time_s,incident\n0,0\n").unwrap();
     let err = GaugeSignals::from_table(&missing).unwrap_err();
     assert!(err.to_string().contains("missing column `transmitted`"), "{err}");

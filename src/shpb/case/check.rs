@@ -168,16 +168,24 @@ impl Case {
     }
 }
 
-/// A setup check's error as a case error on its key: the setup's messages lead with the dotted
-/// key they are about (`striker.velocity = …`).
+/// A setup check's error as a case error on the keys it names.
 fn rig_error(e: SignalError) -> CaseError {
-    let message = e.to_string().trim_start_matches("setup: ").to_string();
-    let key = match &e {
-        SignalError::FilterWindow { .. } => "filter.window".to_string(),
-        SignalError::FilterLimit { key, .. } => format!("filter.{key}"),
-        _ => message.split([' ', '=']).next().unwrap_or("").to_string(),
+    let filter_key = match &e {
+        SignalError::SetupValue { key, value, allowed } => {
+            return CaseError::Invalid {
+                key: key.clone(),
+                value: value.clone(),
+                allowed: allowed.clone(),
+            };
+        }
+        SignalError::SetupRule { keys, message } => {
+            return CaseError::Rig { keys: keys.clone(), message: message.clone() };
+        }
+        SignalError::FilterWindow { .. } => Some("filter.window".to_string()),
+        SignalError::FilterLimit { key, .. } => Some(format!("filter.{key}")),
+        _ => None,
     };
-    CaseError::Rig { key, message }
+    CaseError::Rig { keys: filter_key.into_iter().collect(), message: e.to_string() }
 }
 
 /// A material parameter error as a case error at `material.<name>`.
@@ -277,4 +285,40 @@ fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), CaseError
         return Ok(());
     }
     Err(CaseError::Invalid { key: key.into(), value: shown(value), allowed: allowed.into() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rig value out of its range becomes the case's keyed range error, a rule between rig
+    /// keys the case's rig error on those keys.
+    #[test]
+    fn rig_errors_keep_the_setup_keys() {
+        let mut case = Case::default();
+        case.striker.velocity = 500.0;
+        match case.check_rig() {
+            Err(CaseError::Invalid { key, value, allowed }) => {
+                assert_eq!(key, "striker.velocity");
+                assert_eq!(value, "500");
+                assert_eq!(allowed, limits::STRIKER_VELOCITY.allowed());
+            }
+            other => panic!("expected the striker's range error, got {other:?}"),
+        }
+        let mut case = Case::default();
+        case.bars.transmitted_length = Some(0.5);
+        case.gauges.transmitted_distance = 0.6;
+        match case.check_rig() {
+            Err(CaseError::Rig { keys, .. }) => {
+                assert_eq!(keys, ["gauges.transmitted_distance", "bars.transmitted_length"]);
+            }
+            other => panic!("expected the gauge-on-its-bar rule, got {other:?}"),
+        }
+        let mut case = Case::default();
+        case.filter.window = 30;
+        match case.check_rig() {
+            Err(CaseError::Rig { keys, .. }) => assert_eq!(keys, ["filter.window"]),
+            other => panic!("expected the filter window's rule, got {other:?}"),
+        }
+    }
 }

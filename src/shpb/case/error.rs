@@ -30,12 +30,13 @@ pub enum CaseError {
         /// The error.
         source: Box<CaseError>,
     },
-    /// A bad value in the rig tables (`[bars]`, `[gauges]`, `[striker]`, `[filter]`,
-    /// `[pulse]`), as the setup check words it.
+    /// Values of the rig tables (`[bars]`, `[gauges]`, `[striker]`, `[filter]`, `[pulse]`)
+    /// that break a rule between them, as the setup check words it.
     #[error("{message}")]
     Rig {
-        /// Dotted key of the value, e.g. `striker.velocity` (empty if unknown).
-        key: String,
+        /// The dotted keys the rule names, the refused one first, e.g. `gauges.incident_distance`
+        /// and `bars.incident_length`.
+        keys: Vec<String>,
         /// What is wrong, with the value and the allowed range.
         message: String,
     },

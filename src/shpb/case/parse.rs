@@ -121,9 +121,7 @@ fn in_file(e: CaseError, path: &Path, text: &str) -> CaseError {
     let line = match &e {
         CaseError::Invalid { key, .. } => key_line(text, key),
         // A rig check may name several keys (a gauge and its bar): the first in the file.
-        CaseError::Rig { key, message } => std::iter::once(key.as_str())
-            .chain(dotted_keys(message))
-            .find_map(|k| key_line(text, k)),
+        CaseError::Rig { keys, .. } => keys.iter().find_map(|k| key_line(text, k)),
         _ => None,
     };
     let location = match line {
@@ -158,15 +156,6 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
         .take_while(|l| !l.trim_start().starts_with('['))
         .position(|l| assigns(l, last))
         .map(|i| header + i + 2)
-}
-
-/// The dotted keys (`bars.incident_length`) a message mentions, in order.
-pub(super) fn dotted_keys(message: &str) -> impl Iterator<Item = &str> {
-    let word = |c: char| c.is_ascii_lowercase() || c == '_';
-    message.split(move |c: char| !(word(c) || c == '.')).filter(move |w| {
-        let parts: Vec<&str> = w.split('.').collect();
-        parts.len() == 2 && parts.iter().all(|p| !p.is_empty() && p.chars().all(word))
-    })
 }
 
 #[cfg(test)]
