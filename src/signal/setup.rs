@@ -378,7 +378,9 @@ impl Setup {
             if distance >= length {
                 return Err(SignalError::rule(
                     &[gauge, bar],
-                    format!("{gauge} = {distance} m must be shorter than the bar ({bar} = {length} m)"),
+                    format!(
+                        "{gauge} = {distance} m must be shorter than the bar ({bar} = {length} m)"
+                    ),
                 ));
             }
         }

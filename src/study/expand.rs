@@ -56,20 +56,11 @@ pub fn expand(spec: &StudySpec) -> Result<Vec<StudyCase>, StudyError> {
     let mut cases: Vec<StudyCase> = Vec::with_capacity(points.len());
     let mut ids: HashSet<String> = HashSet::with_capacity(points.len());
     for (i, overrides) in points.iter().enumerate() {
-        let mut case = apply_overrides(&spec.base, overrides).map_err(|message| {
-            StudyError::Case { path: spec.path.clone(), index: i + 1, message }
-        })?;
+        let in_case = |source| StudyError::Case { path: spec.path.clone(), index: i + 1, source };
+        let mut case = apply_overrides(&spec.base, overrides).map_err(in_case)?;
         case.resolve_paths(&spec.dir);
-        case.check_consistency().map_err(|e| StudyError::Case {
-            path: spec.path.clone(),
-            index: i + 1,
-            message: e.to_string(),
-        })?;
-        check_input_files(&case).map_err(|message| StudyError::Case {
-            path: spec.path.clone(),
-            index: i + 1,
-            message,
-        })?;
+        case.check_consistency().map_err(|e| in_case(e.into()))?;
+        check_input_files(&case).map_err(in_case)?;
         let id = case_id(&case);
         if !ids.insert(id.clone()) {
             continue;

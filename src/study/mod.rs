@@ -18,11 +18,13 @@ mod solver;
 mod spec;
 pub mod store;
 mod sugar;
+mod sweep_error;
 
 pub use engine::{
     case_dir, gather, record, run_cases, run_one, run_study, CaseRunner, RunOptions, StudyReport,
 };
 pub use expand::{case_id, expand, plain, StudyCase};
+pub use overrides::OverrideError;
 pub use plots::{
     default_force_axis, spread_percent, write_study_plots, ANALYSIS_ERROR_PLOT, CONVERGENCE_PLOT,
     FINAL_FORCES_PLOT, FORCES_PLOT, FRICTION_PLOT, PAPER_FRICTION_SPREAD_PERCENT, STUDY_PLOTS,
@@ -30,6 +32,7 @@ pub use plots::{
 pub use report::{write_report, REPORT_FILE};
 pub use solver::SolverRunner;
 pub use spec::{Axis, Overrides, PlotSpec, StudySpec, SweepMode};
+pub use sweep_error::{SweepError, MAX_SWEEP_VALUES};
 
 use std::path::PathBuf;
 
@@ -48,14 +51,14 @@ pub enum StudyError {
     #[error(transparent)]
     Parse(#[from] crate::shpb::case::CaseError),
     /// One expanded case is not valid (e.g. two overrides that conflict).
-    #[error("{path}: case {index} of the expansion: {message}")]
+    #[error("{path}: case {index} of the expansion: {source}")]
     Case {
         /// The study file.
         path: PathBuf,
         /// 1-based position in the expansion.
         index: usize,
         /// What is wrong.
-        message: String,
+        source: OverrideError,
     },
     /// Writing a result file failed.
     #[error("{path}: {message}")]

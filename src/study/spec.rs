@@ -5,6 +5,7 @@
 //! inside the offending value: TOML and YAML then attach the line and column themselves.
 
 use super::overrides::check_override;
+use super::sweep_error::SweepError;
 use super::StudyError;
 use crate::shpb::case::{check_folder_name, parse_text_seed, Format};
 use crate::shpb::figures::ForceAxis;
@@ -246,30 +247,29 @@ impl<'de> Visitor<'de> for SweepSeed<'_> {
 }
 
 /// Each path is swept once (`"a.b"` and a nested `a.b` are the same path).
-fn check_unique(axes: &[Axis]) -> Result<(), String> {
+fn check_unique(axes: &[Axis]) -> Result<(), SweepError> {
     for (i, a) in axes.iter().enumerate() {
         if axes[..i].iter().any(|b| b.path == a.path) {
-            return Err(format!("sweep axis `{}` is given twice", a.path));
+            return Err(SweepError::Twice { path: a.path.clone() });
         }
     }
     Ok(())
 }
 
 /// In zip mode all axes must have the same length.
-fn check_zip(sweep: &Sweep) -> Result<(), String> {
+fn check_zip(sweep: &Sweep) -> Result<(), SweepError> {
     let Some(first) = sweep.axes.first() else { return Ok(()) };
     if sweep.mode != SweepMode::Zip {
         return Ok(());
     }
     match sweep.axes.iter().find(|a| a.values.len() != first.values.len()) {
         None => Ok(()),
-        Some(other) => Err(format!(
-            "mode = \"zip\" needs axes of equal length, but `{}` has {} values and `{}` has {}",
-            first.path,
-            first.values.len(),
-            other.path,
-            other.values.len()
-        )),
+        Some(other) => Err(SweepError::ZipLengths {
+            first: first.path.clone(),
+            first_values: first.values.len(),
+            other: other.path.clone(),
+            other_values: other.values.len(),
+        }),
     }
 }
 
@@ -330,21 +330,25 @@ impl<'de> Visitor<'de> for AxisSeed<'_> {
                 self.path
             )));
         }
-        let values = super::sugar::expand(&sugar)
-            .map_err(|e| de::Error::custom(format!("sweep axis `{}`: {e}", self.path)))?;
+        let values = super::sugar::expand(&sugar).map_err(|e| {
+            de::Error::custom(SweepError::Range { path: self.path.clone(), source: Box::new(e) })
+        })?;
         axis(self.path, values, self.dir).map_err(de::Error::custom)
     }
 }
 
 /// A checked axis: non-empty, every value valid at `path` in the case schema (mesh files
 /// relative to `dir`).
-fn axis(path: String, values: Vec<Value>, dir: &Path) -> Result<Vec<Axis>, String> {
+fn axis(path: String, values: Vec<Value>, dir: &Path) -> Result<Vec<Axis>, SweepError> {
     if values.is_empty() {
-        return Err(format!("sweep axis `{path}` is empty: give at least one value"));
+        return Err(SweepError::Empty { path });
     }
     for v in &values {
-        check_override(&path, v, dir)
-            .map_err(|e| format!("sweep axis `{path}`, value {v}: {e}"))?;
+        check_override(&path, v, dir).map_err(|source| SweepError::Value {
+            path: path.clone(),
+            value: v.clone(),
+            source,
+        })?;
     }
     Ok(vec![Axis { path, values }])
 }

@@ -80,9 +80,41 @@ pub enum CaseState {
     Missing,
     /// The folder's files do not agree (a truncated, deleted or overwritten history, an
     /// unreadable summary): the case is not finished, and the reason says why.
-    Corrupt(String),
+    Corrupt(Corruption),
     /// A finished case (ok or failed) whose history has the rows and end time its summary states.
     Finished(Box<RunSummary>),
+}
+
+/// Why the files of a case folder do not agree.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Corruption {
+    /// summary.json cannot be read or does not parse (the reader's message).
+    #[error("{0}")]
+    Summary(String),
+    /// A file the summary states is missing or does not parse.
+    #[error("{file} is missing or does not parse")]
+    Unreadable {
+        /// The file's name in the case folder.
+        file: &'static str,
+    },
+    /// A file has another number of rows than the summary states.
+    #[error("{file} has {rows} rows, summary.json states {stated}")]
+    Rows {
+        /// The file's name in the case folder.
+        file: &'static str,
+        /// Its data rows.
+        rows: usize,
+        /// The rows summary.json states.
+        stated: usize,
+    },
+    /// The history ends at another time than the summary states.
+    #[error("{HISTORY_FILE} ends at {last:e} s, summary.json states {reached:e} s")]
+    EndTime {
+        /// The history's last time, s.
+        last: f64,
+        /// The time summary.json states the run reached, s.
+        reached: f64,
+    },
 }
 
 impl CaseRecord {
@@ -95,7 +127,7 @@ impl CaseRecord {
             Err(SummaryError::Io { source, .. }) if source.kind() == ErrorKind::NotFound => {
                 return CaseState::Missing
             }
-            Err(e) => return CaseState::Corrupt(e.to_string()),
+            Err(e) => return CaseState::Corrupt(Corruption::Summary(e.to_string())),
         };
         let checked = check_history(&summary, self.history().as_ref())
             .and_then(|()| check_signals(&summary, &self.dir));
@@ -126,39 +158,37 @@ impl CaseRecord {
 }
 
 /// Does `history` agree with `summary` (row count and last time)?
-fn check_history(summary: &RunSummary, history: Option<&Table>) -> Result<(), String> {
+fn check_history(summary: &RunSummary, history: Option<&Table>) -> Result<(), Corruption> {
     if summary.history_rows == 0 {
         return Ok(());
     }
     let Some(history) = history else {
-        return Err(format!("{HISTORY_FILE} is missing or does not parse"));
+        return Err(Corruption::Unreadable { file: HISTORY_FILE });
     };
     if history.len() != summary.history_rows {
         let (rows, stated) = (history.len(), summary.history_rows);
-        return Err(format!("{HISTORY_FILE} has {rows} rows, summary.json states {stated}"));
+        return Err(Corruption::Rows { file: HISTORY_FILE, rows, stated });
     }
     let last = history.values("time_s").and_then(|t| t.last().copied()).unwrap_or(f64::NAN);
     let reached = summary.time_reached_s;
     if (last - reached).abs() > 1e-9 * reached.abs().max(1e-12) {
-        return Err(format!(
-            "{HISTORY_FILE} ends at {last:e} s, summary.json states {reached:e} s"
-        ));
+        return Err(Corruption::EndTime { last, reached });
     }
     Ok(())
 }
 
 /// Does a bar-loaded run's signals.csv (which a gauge fit reads) parse with the rows its
 /// summary states (at least one where an older summary states none)?
-fn check_signals(summary: &RunSummary, dir: &Path) -> Result<(), String> {
+fn check_signals(summary: &RunSummary, dir: &Path) -> Result<(), Corruption> {
     let Some(bars) = &summary.virtual_shpb else { return Ok(()) };
     let text = std::fs::read_to_string(dir.join(SIGNALS_FILE)).ok();
     let Some(signals) = text.and_then(|t| Table::parse(&t).ok()) else {
-        return Err(format!("{SIGNALS_FILE} is missing or does not parse"));
+        return Err(Corruption::Unreadable { file: SIGNALS_FILE });
     };
     let stated = bars.signals_rows.unwrap_or(1);
     let rows = signals.len();
     if rows != stated && (bars.signals_rows.is_some() || rows == 0) {
-        return Err(format!("{SIGNALS_FILE} has {rows} rows, summary.json states {stated}"));
+        return Err(Corruption::Rows { file: SIGNALS_FILE, rows, stated });
     }
     Ok(())
 }
@@ -245,7 +275,7 @@ fn status_of(state: &CaseState) -> &'static str {
 fn error_of(state: &CaseState) -> Option<String> {
     match state {
         CaseState::Missing => Some("no summary.json: the case did not finish".into()),
-        CaseState::Corrupt(reason) => Some(reason.clone()),
+        CaseState::Corrupt(reason) => Some(reason.to_string()),
         CaseState::Finished(s) => s.error.clone(),
     }
 }

@@ -7,7 +7,7 @@
 use super::common::shpb_study;
 use shpb_study::shpb::summary::{RunStatus, VirtualShpbSummary, SUMMARY_FILE};
 use shpb_study::shpb::{Case, RunSummary};
-use shpb_study::study::store::{CaseRecord, CaseState};
+use shpb_study::study::store::{CaseRecord, CaseState, Corruption};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -121,7 +121,10 @@ fn a_case_whose_gauge_records_are_truncated_is_not_finished() {
     let dir = scratch("signals");
     let record = CaseRecord { case_id: "c".into(), params: Vec::new(), dir: dir.clone() };
     bar_summary(40).write(&dir).unwrap();
-    assert!(matches!(record.state(), CaseState::Corrupt(r) if r.contains("signals.csv")));
+    assert!(matches!(
+        record.state(),
+        CaseState::Corrupt(Corruption::Unreadable { file: "signals.csv" })
+    ));
     std::fs::write(dir.join("signals.csv"), signals(40)).unwrap();
     assert!(matches!(record.state(), CaseState::Finished(_)));
     // Cut after 17 whole lines, and in the middle of a line.
@@ -130,7 +133,11 @@ fn a_case_whose_gauge_records_are_truncated_is_not_finished() {
     for end in [cut, cut + 4] {
         std::fs::write(dir.join("signals.csv"), &text[..end]).unwrap();
         match record.state() {
-            CaseState::Corrupt(reason) => assert!(reason.contains("signals.csv"), "{reason}"),
+            CaseState::Corrupt(Corruption::Rows { file, rows, stated }) => {
+                assert_eq!((file, stated), ("signals.csv", 40));
+                assert!(rows < 40, "{rows} rows left of 40");
+            }
+            CaseState::Corrupt(Corruption::Unreadable { file }) => assert_eq!(file, "signals.csv"),
             other => panic!("truncated at byte {end}: {other:?}"),
         }
     }
