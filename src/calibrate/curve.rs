@@ -366,8 +366,10 @@ impl Curve {
     ) -> Result<Self, CalibrateError> {
         let line = table.line_of(rows[0]);
         let named = |e: CalibrateError| {
-            let reason = e.to_string();
-            let reason = reason.strip_prefix("curve: ").unwrap_or(&reason).to_string();
+            let reason = match e {
+                CalibrateError::BadCurve(reason) => reason,
+                other => other.to_string(),
+            };
             CalibrateError::BadCurve(format!("test `{test}` (first line {line}): {reason}"))
         };
         let sub = table.select(rows);

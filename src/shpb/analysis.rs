@@ -12,7 +12,7 @@
 
 use super::case::Case;
 use super::model::{built_material, check_within_bars, specimen_size, ModelError};
-use crate::material::{uniaxial_curve, MaterialError, PrincipalLaw, UniaxialLoading};
+use crate::material::{uniaxial_curve, MaterialError, ParamError, PrincipalLaw, UniaxialLoading};
 use crate::mpm::Particles;
 use crate::output::plot::{scaled, Panel, Series};
 use crate::signal::setup::Specimen;
@@ -110,6 +110,9 @@ pub enum ComparisonError {
     /// The material law failed on the homogeneous path.
     #[error("the homogeneous curve: {0}")]
     Material(#[from] MaterialError),
+    /// The case's material parameters give no law.
+    #[error(transparent)]
+    Law(#[from] ParamError),
 }
 
 /// Compare the analysed `response` with the homogeneous curve of `law` over the plastic range,

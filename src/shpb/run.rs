@@ -6,7 +6,7 @@
 //!
 //! `summary.json` is written last and atomically, so its presence marks a finished case.
 
-use super::analysis::{analysis_panels, analysis_setup, compare, Comparison};
+use super::analysis::{analysis_panels, analysis_setup, compare, Comparison, ComparisonError};
 use super::bars::{IncidentWave, PulseError};
 use super::figures::{plot_forces, render_specimen, ForceAxis, ForceHistory, SPECIMEN_PICTURE};
 use super::model::{self, ShpbModel};
@@ -20,7 +20,7 @@ use crate::mesh::Symmetry;
 use crate::output::plot::plot_panels;
 use crate::output::vtu::{write_pvd, write_vtu, DataArray, VtuFormat, VtuPiece};
 use crate::output::{atomic_write, csv};
-use crate::signal::{analyze, Analysis, GaugeSignals, Table, STRESS_STRAIN_COLUMNS};
+use crate::signal::{analyze, Analysis, GaugeSignals, SignalError, Table, STRESS_STRAIN_COLUMNS};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -443,28 +443,28 @@ fn virtual_shpb(
                 .map_err(|e| std::io::Error::other(e.to_string()))?;
             match comparison {
                 Ok(c) => summary = compared(summary, &c),
-                Err(e) => summary.analysis_failed = Some(e),
+                Err(e) => summary.analysis_failed = Some(e.to_string()),
             }
         }
-        Err(e) => summary.analysis_failed = Some(e),
+        Err(e) => summary.analysis_failed = Some(format!("analysis of {SIGNALS_FILE}: {e}")),
     }
     Ok(Some(summary))
 }
 
 /// The analysis of `signals` with the case's rig and the model's specimen, and its comparison
-/// with the material's homogeneous curve; the errors as messages.
+/// with the material's homogeneous curve.
 fn self_analysis(
     case: &Case,
     m: &ShpbModel,
     signals: &GaugeSignals,
-) -> Result<(Analysis, Result<Comparison, String>), String> {
+) -> Result<(Analysis, Result<Comparison, ComparisonError>), SignalError> {
     let setup = analysis_setup(case, m.area0 * m.height0, m.height0);
-    let analysis =
-        analyze(signals, &setup).map_err(|e| format!("analysis of {SIGNALS_FILE}: {e}"))?;
-    let comparison = case.material.principal_law().map_err(|e| e.to_string()).and_then(|law| {
-        compare(&analysis.response, &law, case.material.initial_temperature)
-            .map_err(|e| e.to_string())
-    });
+    let analysis = analyze(signals, &setup)?;
+    let comparison = case
+        .material
+        .principal_law()
+        .map_err(ComparisonError::from)
+        .and_then(|law| compare(&analysis.response, &law, case.material.initial_temperature));
     Ok((analysis, comparison))
 }
 

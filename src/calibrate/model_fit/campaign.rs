@@ -14,7 +14,7 @@ use crate::material::MaterialParams;
 use crate::shpb::Case;
 
 use super::noise::{estimate, Noise, NoiseSource};
-use super::target::{Align, Comparison, ModelCurves, Signal, Target, Window};
+use super::target::{Align, Comparison, EvaluationFailure, ModelCurves, Signal, Target, Window};
 use super::ModelFitError;
 
 /// One shot: the case that models it and the record it is fitted to.
@@ -163,12 +163,12 @@ impl Prepared {
 pub fn curve_models(
     campaign: &Campaign,
     material: &MaterialParams,
-) -> Result<Vec<Vec<f64>>, String> {
-    campaign
-        .curves
-        .iter()
-        .map(|c| curve_stress(material, &c.curve).map_err(|e| format!("curve {}: {e}", c.name)))
-        .collect()
+) -> Result<Vec<Vec<f64>>, EvaluationFailure> {
+    let stress = |c: &CurveTest| {
+        curve_stress(material, &c.curve)
+            .map_err(|source| EvaluationFailure::Curve { name: c.name.clone(), source })
+    };
+    campaign.curves.iter().map(stress).collect()
 }
 
 /// The noise of one record: given, or estimated.

@@ -18,7 +18,7 @@ use crate::study::{case_id, record, StudyCase};
 use super::campaign::{curve_models, Campaign, Prepared};
 use super::executor::Executor;
 use super::params::{Coordinates, ModelParam, Unknown};
-use super::target::{ModelCurves, RunSignals};
+use super::target::{EvaluationFailure, ModelCurves, RunSignals};
 use super::ModelFitError;
 
 /// How far a model fit is, as told to its observer after every finished run.
@@ -83,7 +83,7 @@ impl Tally {
 }
 
 /// A run's signals, or why there are none.
-type RunOutcome = Rc<Result<RunSignals, String>>;
+type RunOutcome = Rc<Result<RunSignals, EvaluationFailure>>;
 
 /// Runs and remembers the evaluations of one fit.
 pub struct Evaluator<'a> {
@@ -178,7 +178,7 @@ impl<'a> Evaluator<'a> {
                 match case.validate() {
                     Ok(()) => pending.push(self.study_case(id, case)),
                     Err(e) => {
-                        let why = format!("outside the model: {e}");
+                        let why = EvaluationFailure::OutsideModel(e);
                         self.runs.borrow_mut().insert(id, Rc::new(Err(why)));
                     }
                 }
@@ -228,7 +228,7 @@ impl<'a> Evaluator<'a> {
         let material = self.case(0, u).material;
         let curves = match curve_models(&self.campaign, &material) {
             Ok(curves) => curves,
-            Err(why) => return Outcome::Failed(why),
+            Err(why) => return Outcome::Failed(why.to_string()),
         };
         let residuals = self.prepared.residuals(&self.campaign, &shots, &curves);
         let cost = 0.5 * residuals.iter().map(|r| r * r).sum::<f64>() / residuals.len() as f64;
@@ -272,10 +272,11 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The fitted signals stored in the finished run folder `dir`.
-    fn read(&self, dir: &Path) -> Result<RunSignals, String> {
-        let summary = RunSummary::read(dir).map_err(|e| e.to_string())?;
+    fn read(&self, dir: &Path) -> Result<RunSignals, EvaluationFailure> {
+        let summary = RunSummary::read(dir)?;
         if !summary.is_ok() {
-            return Err(summary.error.unwrap_or_else(|| "the run failed".into()));
+            let reason = summary.error.unwrap_or_else(|| "the run failed".into());
+            return Err(EvaluationFailure::Failed { reason });
         }
         let signals = super::campaign::signal_names(&self.campaign);
         RunSignals::read(dir, &signals)

@@ -284,8 +284,8 @@ fn check_options(options: &ModelFitOptions) -> Result<(), ModelFitError> {
         }
     }
     if let Some(h) = options.step {
-        limits::FD_STEP.check(h).map_err(|why| {
-            ModelFitError::BadOption(format!("--fd-step {}: {why}", limits::number(h)))
+        limits::FD_STEP.check(h).map_err(|e| {
+            ModelFitError::BadOption(format!("--fd-step {}: {}", limits::number(h), e.allowed))
         })?;
     }
     if options.friction_per_shot && options.fit.contains(&ModelParam::Friction) {
@@ -476,7 +476,7 @@ pub fn fit_campaign_on(
     let prepared = Prepared::new(campaign, n)?;
     let eval = Evaluator::new(campaign, prepared, coordinates, dir, executor, observe);
     let u0 = vec![0.0; n];
-    let at_start = evaluated_at(&eval, &u0).map_err(ModelFitError::StartFailed)?;
+    let at_start = evaluated_at(&eval, &u0, ModelFitError::StartFailed)?;
     let (noise, step) = match options.step {
         Some(h) => (None, h),
         None => {
@@ -498,7 +498,7 @@ pub fn fit_campaign_on(
     } else {
         linearize(&eval, &solution.u, options.scheme, step)?
     };
-    let at_fit = evaluated_at(&eval, &solution.u).map_err(ModelFitError::Optimizer)?;
+    let at_fit = evaluated_at(&eval, &solution.u, ModelFitError::Optimizer)?;
     let coordinates = eval.coordinates();
     let at_bound: Vec<Option<Bound>> =
         (0..n).map(|k| coordinates.bound_of(k, &solution.u)).collect();
@@ -532,12 +532,17 @@ pub fn fit_campaign_on(
     })
 }
 
-/// The evaluation at `u` (run, or read back), or why it failed.
-fn evaluated_at(eval: &Evaluator, u: &[f64]) -> Result<Evaluated, String> {
-    let outcome = eval.evaluate(&[u.to_vec()]).map_err(|e| e.to_string())?;
+/// The evaluation at `u` (run, or read back), or why it failed as the error `failed` makes of
+/// the reason.
+fn evaluated_at(
+    eval: &Evaluator,
+    u: &[f64],
+    failed: fn(String) -> ModelFitError,
+) -> Result<Evaluated, ModelFitError> {
+    let outcome = eval.evaluate(&[u.to_vec()]).map_err(|e| failed(e.to_string()))?;
     match outcome[0].as_ref() {
         Outcome::Ok(e) => Ok(e.clone()),
-        Outcome::Failed(why) => Err(why.clone()),
+        Outcome::Failed(why) => Err(failed(why.clone())),
     }
 }
 

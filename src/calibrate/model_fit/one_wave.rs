@@ -4,10 +4,11 @@
 //! is the bias that fitting through the model removes.
 
 use crate::calibrate::objective::curve_stress;
-use crate::calibrate::{Curve, CurveKind};
+use crate::calibrate::{CalibrateError, Curve, CurveKind};
 use crate::material::RateMeasure;
 use crate::shpb::analysis::case_setup;
-use crate::signal::{analyze, GaugeSignals};
+use crate::shpb::ModelError;
+use crate::signal::{analyze, GaugeSignals, SignalError};
 
 use super::target::Signal;
 use super::ShotFit;
@@ -27,19 +28,36 @@ pub struct OneWave {
     pub temperature: f64,
 }
 
+/// Why a shot has no 1-wave curve.
+#[derive(Debug, thiserror::Error)]
+pub enum NoOneWave {
+    /// A force target: the record has no gauge signals.
+    #[error("the record has no gauge signals")]
+    NoGauges,
+    /// The shot's case gives no rig to analyse with.
+    #[error(transparent)]
+    Rig(#[from] ModelError),
+    /// The analysis of the record failed (e.g. it finds no pulse).
+    #[error(transparent)]
+    Analysis(#[from] SignalError),
+    /// The analysed curve or the law on it cannot be formed.
+    #[error(transparent)]
+    Curve(#[from] CalibrateError),
+}
+
 /// The 1-wave curve of `shot`'s record beside its fitted law, or why there is none (a force
 /// target, or an analysis that finds no pulse).
-pub fn one_wave(shot: &ShotFit) -> Result<OneWave, String> {
+pub fn one_wave(shot: &ShotFit) -> Result<OneWave, NoOneWave> {
     let column =
         |s: Signal| shot.target.signals.iter().find(|(k, _)| *k == s).map(|(_, v)| v.clone());
     let (Some(incident), Some(transmitted)) =
         (column(Signal::IncidentGauge), column(Signal::TransmittedGauge))
     else {
-        return Err("the record has no gauge signals".into());
+        return Err(NoOneWave::NoGauges);
     };
     let gauges = GaugeSignals { time: shot.target.time.clone(), incident, transmitted };
-    let setup = case_setup(&shot.case).map_err(|e| e.to_string())?;
-    let analysis = analyze(&gauges, &setup).map_err(|e| e.to_string())?;
+    let setup = case_setup(&shot.case)?;
+    let analysis = analyze(&gauges, &setup)?;
     let strain_rate = analysis.summary().strain_rate_plateau;
     let r = &analysis.response;
     let mut strain_true = Vec::new();
@@ -55,9 +73,8 @@ pub fn one_wave(shot: &ShotFit) -> Result<OneWave, String> {
         .and_then(|c| {
             Curve { rate_measure: RateMeasure::Engineering, ..c }
                 .at(Some(strain_rate), Some(temperature))
-        })
-        .map_err(|e| e.to_string())?;
-    let law = curve_stress(&shot.case.material, &curve).map_err(|e| e.to_string())?;
+        })?;
+    let law = curve_stress(&shot.case.material, &curve)?;
     Ok(OneWave { strain_true, stress_true, law, strain_rate, temperature })
 }
 

@@ -178,14 +178,7 @@ impl Coordinates {
         }
         let mut entries = Vec::with_capacity(unknowns.len());
         for (&unknown, &s) in unknowns.iter().zip(start) {
-            let entry = coordinate(unknown, s).map_err(|range| {
-                ModelFitError::BadOption(format!(
-                    "start value {} = {}: {range}",
-                    name_of(unknown, shots),
-                    limits::number(s)
-                ))
-            })?;
-            entries.push(entry);
+            entries.push(coordinate(unknown, s, shots)?);
         }
         Ok(Self { entries, shots: shots.to_vec() })
     }
@@ -312,8 +305,9 @@ impl Coordinates {
     }
 }
 
-/// The coordinate of `unknown` around `start`, or the allowed range if `start` is outside it.
-fn coordinate(unknown: Unknown, start: f64) -> Result<Coordinate, String> {
+/// The coordinate of `unknown` (of the shots `shots`) around `start`, or the start value with
+/// its allowed range if it is outside.
+fn coordinate(unknown: Unknown, start: f64, shots: &[String]) -> Result<Coordinate, ModelFitError> {
     let (scale, min, max, open) = match unknown {
         Unknown::Shared(ModelParam::Law(p)) => {
             let r = p.range();
@@ -329,11 +323,13 @@ fn coordinate(unknown: Unknown, start: f64) -> Result<Coordinate, String> {
     let lowest = if open { min + OPEN_BOUND_GAP * scale } else { min };
     if !(start.is_finite() && start >= lowest && start <= max) {
         let open_sign = if open { ">" } else { ">=" };
-        return Err(format!(
-            "must be {open_sign} {} and <= {}",
+        return Err(ModelFitError::BadOption(format!(
+            "start value {} = {}: must be {open_sign} {} and <= {}",
+            name_of(unknown, shots),
+            limits::number(start),
             limits::number(min),
             limits::number(max)
-        ));
+        )));
     }
     Ok(Coordinate {
         unknown,

@@ -187,8 +187,7 @@ fn shot(
     let case =
         Case::from_path(&case_path).map_err(|e| bad(path, format!("{}: {e}", at("case"))))?;
     let target_path = dir.join(&s.target);
-    let table =
-        read_table(&target_path).map_err(|e| bad(path, format!("{}: {e}", at("target"))))?;
+    let table = read_table(&target_path, path, &at("target"))?;
     let target = Target::from_table(&table, signals)
         .and_then(|t| t.check_units(&case, target_section(&case)?).map(|()| t))
         .map_err(|e| bad(path, format!("{}: {}: {e}", at("target"), target_path.display())))?;
@@ -227,7 +226,7 @@ fn curve(path: &Path, dir: &Path, k: usize, c: &CurveTable) -> Result<CurveTest,
         .parse()
         .map_err(|e| bad(path, format!("{}: {e}", at("kind"))))?;
     let file = dir.join(&c.file);
-    let table = read_table(&file).map_err(|e| bad(path, format!("{}: {e}", at("file"))))?;
+    let table = read_table(&file, path, &at("file"))?;
     let from_strain = c.from_strain.unwrap_or(0.0);
     let read = Curve::from_table(&table, kind, from_strain)
         .map_err(|e| bad(path, format!("{}: {}: {e}", at("file"), file.display())))?;
@@ -254,11 +253,13 @@ fn curve(path: &Path, dir: &Path, k: usize, c: &CurveTable) -> Result<CurveTest,
 }
 
 /// A record's table (a bad file names its line).
-fn read_table(path: &Path) -> Result<Table, String> {
-    let text = limits::read_text(path, limits::MAX_TABLE_FILE_BYTES)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+/// `file` is the record named at `key` of the spec file `spec`.
+fn read_table(file: &Path, spec: &Path, key: &str) -> Result<Table, ModelFitError> {
+    let shown = file.display();
+    let text = limits::read_text(file, limits::MAX_TABLE_FILE_BYTES)
+        .map_err(|e| bad(spec, format!("{key}: cannot read {shown}: {e}")))?;
     Table::parse_labelled(&text, Delimiter::Comma, &[crate::calibrate::TEST_COLUMN])
-        .map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|e| bad(spec, format!("{key}: {shown}: {e}")))
 }
 
 /// `value` of `key` if inside `range`.

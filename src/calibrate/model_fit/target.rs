@@ -18,9 +18,58 @@ use crate::limits;
 use crate::shpb::run::SIGNALS_FILE;
 use crate::shpb::summary::HISTORY_FILE;
 use crate::shpb::Case;
-use crate::signal::{check_gauge_strain, Table};
+use crate::signal::{check_gauge_strain, Table, TableError};
+use std::path::PathBuf;
 
 use super::ModelFitError;
+
+/// Why a point of a fit gives no model to compare: its run, the run's files, or the driver of
+/// a homogeneous curve.
+#[derive(Debug, thiserror::Error)]
+pub enum EvaluationFailure {
+    /// The point's case has a value outside its range: it is not run.
+    #[error("outside the model: {0}")]
+    OutsideModel(crate::shpb::case::CaseError),
+    /// The run's summary cannot be read.
+    #[error(transparent)]
+    Summary(#[from] crate::shpb::summary::SummaryError),
+    /// The run stopped before its end time (its summary's reason).
+    #[error("{reason}")]
+    Failed {
+        /// Why the run stopped.
+        reason: String,
+    },
+    /// A run file cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A run file does not parse, or lacks a column the fit compares.
+    #[error("{path}: {source}")]
+    Table {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        source: TableError,
+    },
+    /// The first fitted signal of the run never rises, so it has no onset to align.
+    #[error("the run's {column} is zero throughout: no onset")]
+    NoOnset {
+        /// The signal's column.
+        column: &'static str,
+    },
+    /// The uniaxial driver failed on a homogeneous curve of the campaign.
+    #[error("curve {name}: {source}")]
+    Curve {
+        /// The curve's name.
+        name: String,
+        /// Why the driver failed.
+        source: crate::calibrate::CalibrateError,
+    },
+}
 
 /// The smallest peak of a force target over the case's yield force `yield_stress · A0`: a
 /// specimen that flows carries at least about its yield force (a start 10 × too strong still
@@ -246,22 +295,29 @@ pub struct RunSignals {
 
 impl RunSignals {
     /// Read the fitted `signals` from the run folder `dir` (history.csv, or the gauge file).
-    pub fn read(dir: &std::path::Path, signals: &[Signal]) -> Result<Self, String> {
+    pub fn read(dir: &std::path::Path, signals: &[Signal]) -> Result<Self, EvaluationFailure> {
         let mut tables: Vec<(&str, Table)> = Vec::new();
         let mut records = Vec::with_capacity(signals.len());
         for signal in signals {
             let file = signal.run_file();
-            if !tables.iter().any(|(f, _)| *f == file) {
-                let path = dir.join(file);
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
-                let table = Table::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-                tables.push((file, table));
-            }
-            let table = tables.iter().find(|(f, _)| *f == file).map(|(_, t)| t);
-            let table = table.ok_or_else(|| format!("{file} was not read"))?;
+            let index = match tables.iter().position(|(f, _)| *f == file) {
+                Some(index) => index,
+                None => {
+                    let path = dir.join(file);
+                    let text = std::fs::read_to_string(&path)
+                        .map_err(|source| EvaluationFailure::Io { path: path.clone(), source })?;
+                    let table = Table::parse(&text)
+                        .map_err(|source| EvaluationFailure::Table { path, source })?;
+                    tables.push((file, table));
+                    tables.len() - 1
+                }
+            };
+            let table = &tables[index].1;
             let column = |name: &str| {
-                table.column(name).map(<[f64]>::to_vec).map_err(|e| format!("{file}: {e}"))
+                table.column(name).map(<[f64]>::to_vec).map_err(|source| EvaluationFailure::Table {
+                    path: PathBuf::from(file),
+                    source,
+                })
             };
             records.push((column("time_s")?, column(signal.column())?));
         }
@@ -412,16 +468,13 @@ impl Comparison {
 
     /// The model on the target's time base, shifted per the alignment and then by `delay`
     /// (s; the record's trigger delay: the model is compared `delay` later).
-    pub fn model(&self, run: &RunSignals, delay: f64) -> Result<ModelCurves, String> {
+    pub fn model(&self, run: &RunSignals, delay: f64) -> Result<ModelCurves, EvaluationFailure> {
         let onset_shift = match self.target_onset {
             None => 0.0,
             Some(t_target) => {
                 let (time, values) = &run.records[0];
-                let t_model = onset(time, values).ok_or_else(|| {
-                    format!(
-                        "the run's {} is zero throughout: no onset",
-                        self.target.signals[0].0.column()
-                    )
+                let t_model = onset(time, values).ok_or(EvaluationFailure::NoOnset {
+                    column: self.target.signals[0].0.column(),
                 })?;
                 t_target - t_model
             }
@@ -516,6 +569,30 @@ mod tests {
             let expected = 0.1 * 2e9 * (t - 3e-6).clamp(0.0, 5e-6) / scale;
             assert!((r[11 + j] - expected).abs() < 1e-12, "{j}: {} vs {expected}", r[11 + j]);
         }
+    }
+
+    /// A run without onset and a run file without the fitted column are told by their fields.
+    #[test]
+    fn a_run_that_cannot_be_compared_names_the_column_or_the_file() {
+        let time: Vec<f64> = (0..=10).map(|k| k as f64 * 1e-6).collect();
+        let target =
+            Target { time: time.clone(), signals: vec![(Signal::IncidentForce, time.clone())] };
+        let c = Comparison::new(target, None, Align::Onset, 1).unwrap();
+        let flat = RunSignals { records: vec![(time.clone(), vec![0.0; time.len()])] };
+        assert!(matches!(c.model(&flat, 0.0), Err(EvaluationFailure::NoOnset { column: "f_i_N" })));
+        let dir = std::env::temp_dir().join(format!("shpb-run-signals-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(HISTORY_FILE), "time_s,f_t_N\n0,0\n").unwrap();
+        match RunSignals::read(&dir, &[Signal::IncidentForce]) {
+            Err(EvaluationFailure::Table {
+                path,
+                source: TableError::MissingColumn { wanted, .. },
+            }) => {
+                assert_eq!((path, wanted.as_str()), (PathBuf::from(HISTORY_FILE), "f_i_N"));
+            }
+            other => panic!("expected the missing column, got {other:?}"),
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
