@@ -45,9 +45,9 @@ pub struct ForcePlotArgs {
     pub compare: Option<PathBuf>,
 }
 
-fn parse_axis(name: &str) -> Result<ForceAxis, String> {
+fn parse_axis(name: &str) -> CliResult<ForceAxis> {
     ForceAxis::from_name(name).ok_or_else(|| {
-        format!("`{name}` is not a force axis; allowed: {}", ForceAxis::NAMES.join(", "))
+        bad(format!("`{name}` is not a force axis; allowed: {}", ForceAxis::NAMES.join(", ")))
     })
 }
 

@@ -59,14 +59,26 @@ impl Range {
         format!("{lo} {} and {hi} {}", number(self.min), number(self.max))
     }
 
-    /// `Ok` if `value` is inside, else the phrase of [`Range::allowed`].
-    pub fn check(&self, value: f64) -> Result<(), String> {
+    /// `Ok` if `value` is inside, else the value with the range's key and [`Range::allowed`].
+    pub fn check(&self, value: f64) -> Result<(), OutOfRange> {
         if self.contains(value) {
             Ok(())
         } else {
-            Err(self.allowed())
+            Err(OutOfRange { key: self.key, value, allowed: self.allowed() })
         }
     }
+}
+
+/// A value outside its [`Range`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{key} = {}: {allowed}", number(*.value))]
+pub struct OutOfRange {
+    /// The range's key or flag.
+    pub key: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// The range as a phrase ([`Range::allowed`]).
+    pub allowed: String,
 }
 
 /// `text` as shown in a message: at most 60 characters, a longer one cut with its length.
@@ -110,4 +122,21 @@ pub struct Count {
     pub max: u64,
     /// Why.
     pub why: &'static str,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A value outside a range is told by its key, value and the range; one inside passes, and
+    /// the open bound itself is outside.
+    #[test]
+    fn check_carries_the_key_value_and_range() {
+        let range = Range { min_open: true, ..Range::closed("a.b", "m", 0.0, 2.0, "a test") };
+        assert_eq!(range.check(2.0), Ok(()));
+        let err = range.check(0.0).unwrap_err();
+        assert_eq!((err.key, err.value), ("a.b", 0.0));
+        assert_eq!(err.allowed, "must be > 0 and <= 2 m (a test)");
+        assert_eq!(err.to_string(), "a.b = 0: must be > 0 and <= 2 m (a test)");
+    }
 }

@@ -27,6 +27,9 @@ pub enum MeshError {
     /// The cylinder divisions cannot form a mesh.
     #[error("invalid cylinder divisions: {0}")]
     BadDivisions(String),
+    /// A symmetry other than `none`, `half` or `quarter`.
+    #[error("unknown symmetry `{0}`: expected none, half or quarter")]
+    UnknownSymmetry(String),
     /// A name that is neither a preset B0–B6 nor a path to a .msh file.
     #[error("unknown specimen mesh `{0}`: expected a preset B0..B6 or a path to a Gmsh .msh file")]
     UnknownPreset(String),

@@ -58,13 +58,13 @@ impl Symmetry {
 }
 
 impl std::str::FromStr for Symmetry {
-    type Err = String;
+    type Err = MeshError;
 
     /// Parse `"none"`, `"half"` or `"quarter"`.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, MeshError> {
         let all = [Symmetry::None, Symmetry::Half, Symmetry::Quarter];
         let found = all.into_iter().find(|k| k.name() == s);
-        found.ok_or_else(|| format!("unknown symmetry `{s}`: expected none, half or quarter"))
+        found.ok_or_else(|| MeshError::UnknownSymmetry(s.to_string()))
     }
 }
 
@@ -189,6 +189,13 @@ mod tests {
 
     fn divisions(n: usize) -> CylinderDivisions {
         CylinderDivisions { n, m: 2, layers: 3 }
+    }
+
+    #[test]
+    fn symmetry_names_parse_and_an_unknown_one_is_kept_in_the_error() {
+        assert_eq!("quarter".parse::<Symmetry>().ok(), Some(Symmetry::Quarter));
+        let err = "full".parse::<Symmetry>().unwrap_err();
+        assert!(matches!(&err, MeshError::UnknownSymmetry(name) if name == "full"), "{err}");
     }
 
     #[test]
