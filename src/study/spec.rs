@@ -347,7 +347,7 @@ fn axis(path: String, values: Vec<Value>, dir: &Path) -> Result<Vec<Axis>, Sweep
         check_override(&path, v, dir).map_err(|source| SweepError::Value {
             path: path.clone(),
             value: v.clone(),
-            source,
+            source: Box::new(source),
         })?;
     }
     Ok(vec![Axis { path, values }])

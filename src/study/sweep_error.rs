@@ -41,7 +41,7 @@ pub enum SweepError {
         /// The value.
         value: Value,
         /// Why it does not fit.
-        source: OverrideError,
+        source: Box<OverrideError>,
     },
     /// An axis whose range sugar is bad.
     #[error("sweep axis `{path}`: {source}")]
