@@ -94,41 +94,69 @@ impl FittedRange {
 
     /// The range in the comment line of a fit.toml's `text`; `Ok(None)` without one, an
     /// error naming the line if it cannot be read.
-    pub fn from_comment(text: &str) -> Result<Option<FittedRange>, String> {
+    pub fn from_comment(text: &str) -> Result<Option<FittedRange>, RangeCommentError> {
         let Some((n, line)) =
             text.lines().enumerate().find(|(_, l)| l.trim_start().starts_with(RANGE_COMMENT))
         else {
             return Ok(None);
         };
-        let bad = |what: &str| format!("line {}: {what} in `{}`", n + 1, line.trim());
-        let numbers = |list: &str| -> Result<Vec<f64>, String> {
+        let bad = |problem| RangeCommentError { line: n + 1, text: line.trim().into(), problem };
+        let numbers = |list: &str| -> Result<Vec<f64>, RangeCommentError> {
             list.split(',')
                 .map(|v| {
-                    v.trim()
-                        .parse::<f64>()
-                        .map_err(|_| bad(&format!("`{}` is not a number", v.trim())))
+                    let v = v.trim();
+                    v.parse::<f64>().map_err(|_| bad(RangeProblem::NotANumber(v.into())))
                 })
                 .collect()
         };
         let mut range = FittedRange::default();
         let body = line.trim_start()[RANGE_COMMENT.len()..].trim();
         for part in body.split(';').map(str::trim).filter(|p| !p.is_empty()) {
-            let (key, value) = part.split_once(' ').ok_or_else(|| bad("a part without values"))?;
+            let (key, value) = part.split_once(' ').ok_or_else(|| bad(RangeProblem::NoValues))?;
             match key {
                 "plastic_strain" => {
                     let max = value
                         .trim()
                         .strip_prefix("0 to ")
-                        .ok_or_else(|| bad("expected `plastic_strain 0 to MAX`"))?;
+                        .ok_or_else(|| bad(RangeProblem::PlasticStrainForm))?;
                     range.plastic_strain = numbers(max)?.first().copied();
                 }
                 "strain_rate_1_s" => range.strain_rates = distinct(numbers(value)?),
                 "temperature_K" => range.temperatures = distinct(numbers(value)?),
-                other => return Err(bad(&format!("unknown part `{other}`"))),
+                other => return Err(bad(RangeProblem::UnknownPart(other.into()))),
             }
         }
         Ok(Some(range))
     }
+}
+
+/// A fitted-range comment line that cannot be read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {problem} in `{text}`")]
+pub struct RangeCommentError {
+    /// 1-based line of the comment.
+    pub line: usize,
+    /// The comment line, trimmed.
+    pub text: String,
+    /// What is wrong with it.
+    pub problem: RangeProblem,
+}
+
+/// What is wrong with a fitted-range comment.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RangeProblem {
+    /// A value that is not a number.
+    #[error("`{0}` is not a number")]
+    NotANumber(String),
+    /// A part with a name and no values.
+    #[error("a part without values")]
+    NoValues,
+    /// A plastic-strain part not of the form `0 to MAX`.
+    #[error("expected `plastic_strain 0 to MAX`")]
+    PlasticStrainForm,
+    /// A part of another name.
+    #[error("unknown part `{0}`")]
+    UnknownPart(String),
 }
 
 #[cfg(test)]
@@ -146,6 +174,7 @@ mod tests {
         assert_eq!(FittedRange::from_comment(&text), Ok(Some(range)));
         assert_eq!(FittedRange::from_comment("[material]\n"), Ok(None));
         let e = FittedRange::from_comment("x\n# fitted range: strain_rate_1_s 1e3, fast\n");
-        assert!(e.as_ref().is_err_and(|e| e.contains("line 2") && e.contains("`fast`")), "{e:?}");
+        let e = e.expect_err("`fast` is not a number");
+        assert_eq!((e.line, e.problem), (2, RangeProblem::NotANumber("fast".into())));
     }
 }
