@@ -55,9 +55,29 @@ pub struct Stencil {
 pub struct Cell {
     /// Linear index of the cell's first (lowest) node.
     pub first: usize,
+    /// Lattice coordinates of the cell's first node, relative to the block.
+    pub base: [u32; 3],
     /// Fractional lattice coordinates in the cell, in [0, 1).
     pub frac: [f64; 3],
 }
+
+/// The nodes the stencils of a point's 8 domain corners share ([`Grid::merge_corners`]): a
+/// block of 2 or 3 nodes along each axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerBlock {
+    /// Linear index of the block's first (lowest) node.
+    first: usize,
+    /// Nodes along each axis, 2 or 3.
+    extent: [usize; 3],
+}
+
+/// The sums per node of a [`CornerBlock`] of at most 3×3×3 nodes, node `(i, j, k)` of the
+/// block at `(3i + j) 3 + k`.
+pub type BlockSums = [[f64; 4]; 27];
+
+/// Offsets in a 3×3×3 block (`(3i + j) 3 + k`) of a cell's 8 nodes from its first one, in
+/// [`Stencil`] order.
+const CELL_IN_BLOCK: [usize; 8] = [0, 1, 3, 4, 9, 10, 12, 13];
 
 /// The active block of a regular lattice.
 #[derive(Clone, Debug, PartialEq)]
@@ -177,21 +197,83 @@ impl Grid {
             base[d] = c as usize;
         }
         let [_, ny, nz] = self.dims;
-        Cell { first: (base[0] * ny + base[1]) * nz + base[2], frac }
+        let first = (base[0] * ny + base[1]) * nz + base[2];
+        Cell { first, base: base.map(|b| b as u32), frac }
+    }
+
+    /// The trilinear weights `N̄_I(x)` of a point in `cell` at its 8 nodes, in [`Stencil`]
+    /// order.
+    #[inline(always)]
+    fn cell_weights(cell: &Cell) -> [f64; 8] {
+        let w = cell.frac.map(|f| [1.0 - f, f]);
+        std::array::from_fn(|n| w[0][n >> 2] * w[1][(n >> 1) & 1] * w[2][n & 1])
+    }
+
+    /// Merge the stencils of a point's 8 corners in `cells` with the corners' values `c`:
+    /// add `Σ_a N̄_I(x_a) c_a` for every node `I` of the block of nodes holding all 8 stencils
+    /// into `sums` (one sum per node, where the corners' stencils share nodes). `None` if the
+    /// cells span more than two cells along an axis.
+    #[inline(always)]
+    pub fn merge_corners(
+        &self,
+        cells: &[Cell; 8],
+        c: &[[f64; 4]; 8],
+        sums: &mut BlockSums,
+    ) -> Option<CornerBlock> {
+        let mut start = [0u32; 3];
+        let mut extent = [0usize; 3];
+        for d in 0..3 {
+            let (lo, hi) = cells
+                .iter()
+                .fold((u32::MAX, 0), |(lo, hi), cell| (lo.min(cell.base[d]), hi.max(cell.base[d])));
+            if hi - lo > 1 {
+                return None;
+            }
+            start[d] = lo;
+            extent[d] = (hi - lo) as usize + 2;
+        }
+        for (cell, value) in cells.iter().zip(c) {
+            let o = std::array::from_fn::<usize, 3, _>(|d| (cell.base[d] - start[d]) as usize & 1);
+            let origin = (o[0] * 3 + o[1]) * 3 + o[2];
+            let weights = Self::cell_weights(cell);
+            for n in 0..8 {
+                let sum = &mut sums[origin + CELL_IN_BLOCK[n]];
+                for q in 0..4 {
+                    sum[q] += value[q] * weights[n];
+                }
+            }
+        }
+        let [_, ny, nz] = self.dims;
+        let [i, j, k] = start.map(|s| s as usize);
+        Some(CornerBlock { first: (i * ny + j) * nz + k, extent })
+    }
+
+    /// Call `f` with the linear index of every node of `block` and its sum in `sums`.
+    #[inline(always)]
+    pub fn for_each_block_node(
+        &self,
+        block: &CornerBlock,
+        sums: &BlockSums,
+        mut f: impl FnMut(usize, &[f64; 4]),
+    ) {
+        let [_, ny, nz] = self.dims;
+        for i in 0..block.extent[0] {
+            for j in 0..block.extent[1] {
+                let (row, local) = (block.first + (i * ny + j) * nz, (i * 3 + j) * 3);
+                for k in 0..block.extent[2] {
+                    f(row + k, &sums[local + k]);
+                }
+            }
+        }
     }
 
     /// The trilinear stencil of a point in `cell` (of this fit of the block).
     #[inline(always)]
     pub fn cell_stencil(&self, cell: &Cell) -> Stencil {
-        let w = cell.frac.map(|f| [1.0 - f, f]);
         let [_, ny, nz] = self.dims;
-        let mut st = Stencil { nodes: [0; 8], weights: [0.0; 8] };
-        for n in 0..8 {
-            let (di, dj, dk) = (n >> 2, (n >> 1) & 1, n & 1);
-            st.nodes[n] = cell.first + (di * ny + dj) * nz + dk;
-            st.weights[n] = w[0][di] * w[1][dj] * w[2][dk];
-        }
-        st
+        let nodes =
+            std::array::from_fn(|n| cell.first + ((n >> 2) * ny + ((n >> 1) & 1)) * nz + (n & 1));
+        Stencil { nodes, weights: Self::cell_weights(cell) }
     }
 
     /// Add the per-thread buffers into the nodes, in buffer order (deterministic).
@@ -288,6 +370,67 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A point's corners, `spread` wide about `centre` (m), on a grid of 0.4 mm cells.
+    fn corners_about(centre: [f64; 3], spread: f64) -> (Grid, [Vector3<f64>; 8]) {
+        let mut grid =
+            Grid::new(Vector3::repeat(4e-4), [Vector3::repeat(-1e-2), Vector3::repeat(1e-2)]);
+        let c = Vector3::from(centre);
+        let corners: [Vector3<f64>; 8] = std::array::from_fn(|a| {
+            // A sheared brick: the corners' cells differ along every axis for a wide spread.
+            let s = Vector3::new(((a >> 2) & 1) as f64, ((a >> 1) & 1) as f64, (a & 1) as f64);
+            c + Vector3::new(s.x + 0.3 * s.y, s.y - 0.2 * s.z, s.z + 0.1 * s.x) * spread
+        });
+        grid.fit(c - Vector3::repeat(3.0 * spread), c + Vector3::repeat(3.0 * spread))
+            .expect("inside");
+        (grid, corners)
+    }
+
+    #[test]
+    fn merged_corner_stencils_reproduce_the_corners_weights_and_positions() {
+        let cases = [
+            ([1.1e-3, -0.1e-3, 1.9e-3], 1.8e-4, 27),
+            ([-0.1e-3, 0.35e-3, 0.3e-3], 2e-4, 27),
+            ([0.1e-3, 0.1e-3, 0.1e-3], 1e-4, 8),
+        ];
+        for (centre, spread, expected_nodes) in cases {
+            let (grid, corners) = corners_about(centre, spread);
+            let cells = corners.map(|x| grid.cell(&x));
+            let values: [[f64; 4]; 8] =
+                std::array::from_fn(|a| [0.1 + 0.01 * a as f64, a as f64, -2.0, 0.5 * a as f64]);
+            let mut sums = [[0.0; 4]; 27];
+            let block = grid.merge_corners(&cells, &values, &mut sums).expect("2 cells per axis");
+            // Trilinear shape functions sum to 1 and reproduce linear fields exactly: Σ_I W_I
+            // = Σ_a c_a and Σ_I W_I x_I = Σ_a c_a x_a for each value c, to round-off (at most
+            // 2.6e-16 of the sums' scale measured, so 3e-15).
+            let mut total = [0.0; 4];
+            let mut moment = [Vector3::zeros(); 4];
+            let mut nodes = 0;
+            grid.for_each_block_node(&block, &sums, |index, sum| {
+                nodes += 1;
+                for q in 0..4 {
+                    total[q] += sum[q];
+                    moment[q] += grid.node_position(index) * sum[q];
+                }
+            });
+            for q in 0..4 {
+                let want: f64 = values.iter().map(|v| v[q]).sum();
+                let scale: f64 = values.iter().map(|v| v[q].abs()).sum();
+                assert!((total[q] - want).abs() <= 3e-15 * scale, "{q}: {total:?}");
+                let at: Vector3<f64> = (0..8).map(|a| corners[a] * values[a][q]).sum();
+                let err = (moment[q] - at).norm();
+                assert!(err <= 3e-15 * scale * (corners[0].norm() + spread), "{q}: {err:e}");
+            }
+            // 3 nodes along an axis where the corners straddle a cell boundary, else 2.
+            assert_eq!(nodes, expected_nodes, "{centre:?}");
+        }
+        // Corners over three cells along an axis do not merge.
+        let (grid, corners) = corners_about([1.1e-3, -0.3e-3, 2.05e-3], 5e-4);
+        let mut sums = [[0.0; 4]; 27];
+        assert!(grid
+            .merge_corners(&corners.map(|x| grid.cell(&x)), &[[1.0; 4]; 8], &mut sums)
+            .is_none());
+    }
 
     #[test]
     fn mirror_planes_add_the_images_of_the_whole_body_to_the_nodes_and_mirror_them_back() {

@@ -457,9 +457,55 @@ fn gather_point(
     dt: f64,
     (x, v, f, df): PointMotion<'_>,
 ) {
+    let (v_half, acc, f_dot) = match merged_gather(grid, dom, cells) {
+        Some(sums) => sums,
+        None => corner_gather(grid, dom, cells),
+    };
+    *x += v_half * dt;
+    *v += acc * dt;
+    let f_new = *f + f_dot * dt;
+    // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F, which the
+    // stress update reports.
+    *df = f_new * inverse(f);
+    *f = f_new;
+}
+
+/// The nodal velocity `v_half = Σ_a w_a v(x_a)`, acceleration `acc = Σ_a w_a a(x_a)` and
+/// material velocity gradient `Ḟ = Σ_a v(x_a) ⊗ g_a0` at a point's corners in `cells`, read
+/// once per node of the corners' merged stencils ([`Grid::merge_corners`]: `v_half = Σ_I W_I
+/// v_I`, `Ḟ = Σ_I v_I ⊗ G_I` with `W_I = Σ_a N̄_I(x_a) w_a`, `G_I = Σ_a N̄_I(x_a) g_a0`);
+/// `None` where the corners do not merge.
+#[inline(always)]
+fn merged_gather(
+    grid: &Grid,
+    dom: &CpdiDomain,
+    cells: &[Cell; 8],
+) -> Option<(Vector3<f64>, Vector3<f64>, Matrix3<f64>)> {
+    let values = std::array::from_fn(|a| {
+        let g = &dom.gradients[a];
+        [dom.weights[a], g.x, g.y, g.z]
+    });
+    let mut sums = [[0.0; 4]; 27];
+    let block = grid.merge_corners(cells, &values, &mut sums)?;
+    let (mut v_half, mut acc, mut f_dot) = (Vector3::zeros(), Vector3::zeros(), Matrix3::zeros());
+    grid.for_each_block_node(&block, &sums, |index, &[w, gx, gy, gz]| {
+        let node = &grid.motion[index];
+        v_half += node.velocity * w;
+        acc += node.acceleration * w;
+        f_dot += node.velocity * Vector3::new(gx, gy, gz).transpose();
+    });
+    Some((v_half, acc, f_dot))
+}
+
+/// [`merged_gather`] corner by corner, for any placement of the corners.
+#[inline(always)]
+fn corner_gather(
+    grid: &Grid,
+    dom: &CpdiDomain,
+    cells: &[Cell; 8],
+) -> (Vector3<f64>, Vector3<f64>, Matrix3<f64>) {
     let mut v_half = Vector3::zeros();
     let mut acc = Vector3::zeros();
-    // Material velocity gradient dF/dt = Σ_a v_a ⊗ g_a0.
     let mut f_dot = Matrix3::zeros();
     for a in 0..8 {
         let st = grid.cell_stencil(&cells[a]);
@@ -473,13 +519,7 @@ fn gather_point(
         acc += aa * dom.weights[a];
         f_dot += va * dom.gradients[a].transpose();
     }
-    *x += v_half * dt;
-    *v += acc * dt;
-    let f_new = *f + f_dot * dt;
-    // ΔF = I + grad v Δt with grad v = Ḟ F⁻¹; fall back to NaN for a singular F, which the
-    // stress update reports.
-    *df = f_new * inverse(f);
-    *f = f_new;
+    (v_half, acc, f_dot)
 }
 
 /// Scatter point `i`'s mass, momentum and force to the nodes of its 8 `corners` (Eq. 7),
@@ -498,10 +538,38 @@ fn scatter_point(
     let f_corner = &p.corner_force[i];
     for a in 0..8 {
         cells[a] = grid.cell(&corners[a]);
-        let st = grid.cell_stencil(&cells[a]);
+    }
+    // The corners' values: the weight w_a and the force on the corner.
+    let values = std::array::from_fn(|a| {
         let w = dom.weights[a];
         let force = f_ext * w + f_corner[a] - pk * dom.gradients[a];
-        let corner = Node { mass: m * w, momentum: mv * w, force };
+        [w, force.x, force.y, force.z]
+    });
+    let mut sums = [[0.0; 4]; 27];
+    let Some(block) = grid.merge_corners(cells, &values, &mut sums) else {
+        return scatter_corners(grid, cells, &values, (m, mv), buf);
+    };
+    grid.for_each_block_node(&block, &sums, |index, &[w, fx, fy, fz]| {
+        let node = &mut buf[index];
+        node.mass += m * w;
+        node.momentum += mv * w;
+        node.force += Vector3::new(fx, fy, fz);
+    });
+}
+
+/// The scatter of [`scatter_point`] corner by corner, for any placement of the corners:
+/// `values` the corners' weights and forces, `(m, mv)` the point's mass and momentum.
+#[inline(always)]
+fn scatter_corners(
+    grid: &Grid,
+    cells: &[Cell; 8],
+    values: &[[f64; 4]; 8],
+    (m, mv): (f64, Vector3<f64>),
+    buf: &mut [Node],
+) {
+    for (cell, &[w, fx, fy, fz]) in cells.iter().zip(values) {
+        let st = grid.cell_stencil(cell);
+        let corner = Node { mass: m * w, momentum: mv * w, force: Vector3::new(fx, fy, fz) };
         for n in 0..8 {
             let node = &mut buf[st.nodes[n]];
             let s = st.weights[n];
@@ -515,6 +583,43 @@ fn scatter_point(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mpm::grid::NodeMotion;
+
+    #[test]
+    fn both_gathers_reproduce_a_linear_velocity_field() {
+        // v(x) = v0 + A x on every node: the trilinear shape functions reproduce it exactly, so
+        // Ḟ = A F, v_half = v(x_p) and acc = a0 whatever the corners' placement.
+        let (v0, a0) = (Vector3::new(1.0, -2.0, 0.5), Vector3::new(3e3, 1e3, -2e3));
+        let grad = Matrix3::new(0.3, -0.1, 0.2, 0.05, -0.4, 0.1, -0.2, 0.15, 0.25) * 1e3;
+        let f = Matrix3::new(1.01, 0.02, 0.0, -0.01, 0.99, 0.03, 0.0, 0.01, 1.0);
+        for (size, merges) in [(1.5e-4, true), (9e-4, false)] {
+            let brick: [Vector3<f64>; 8] = std::array::from_fn(|a| {
+                let s = [(a & 1) ^ ((a >> 1) & 1), (a >> 1) & 1, (a >> 2) & 1];
+                Vector3::new(1.13e-3, 0.37e-3, -0.21e-3) + Vector3::from(s.map(|v| v as f64)) * size
+            });
+            let dom = CpdiDomain::from_brick(&brick).expect("brick");
+            let x = dom.centroid;
+            let corners = dom.offsets.map(|d| x + f * d);
+            let mut grid =
+                Grid::new(Vector3::repeat(4e-4), [Vector3::repeat(-1e-2), Vector3::repeat(1e-2)]);
+            grid.fit(x - Vector3::repeat(2e-3), x + Vector3::repeat(2e-3)).expect("inside");
+            grid.motion = (0..grid.nodes.len())
+                .map(|i| NodeMotion {
+                    velocity: v0 + grad * grid.node_position(i),
+                    acceleration: a0,
+                })
+                .collect();
+            let cells = corners.map(|c| grid.cell(&c));
+            assert_eq!(merged_gather(&grid, &dom, &cells).is_some(), merges, "{size}");
+            let (v_half, acc, f_dot) = merged_gather(&grid, &dom, &cells)
+                .unwrap_or_else(|| corner_gather(&grid, &dom, &cells));
+            // Round-off: measured at most 9.4e-16 m/s for v_half, 1.4e-16 relative for acc and
+            // 5.3e-15 relative for Ḟ (sums of the large gradient weights of a small domain).
+            assert!((v_half - (v0 + grad * x)).norm() <= 1e-14, "{size}: {v_half}");
+            assert!((acc - a0).norm() <= 2e-15 * a0.norm(), "{size}: {acc}");
+            assert!((f_dot - grad * f).norm() <= 5e-14 * grad.norm(), "{size}: {f_dot}");
+        }
+    }
 
     #[test]
     fn cofactor_and_inverse_match_the_general_inverse() {
