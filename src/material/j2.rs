@@ -2,7 +2,7 @@
 //! trial elastic left Cauchy–Green tensor and the principal-space return of [`PrincipalLaw`].
 
 use super::eigen3::{spectral, symmetric_eigen3, symmetric_eigen3_from};
-use super::principal::ln_near;
+use super::series::ln_near;
 use super::{
     von_mises_flow, ElasticLaw, History, Material, MaterialError, NeoHooke, PointState,
     PrincipalLaw, StepStart,

@@ -18,24 +18,26 @@
 
 mod bench;
 mod eigen3;
+mod elasticity;
 mod hardening;
 mod j2;
+mod law;
 mod neo_hooke;
 mod params;
 mod point;
 mod principal;
+mod series;
+mod solve4;
 
 pub use bench::stress_update_cost_ns;
+pub use elasticity::{von_mises_flow, ElasticLaw, Elasticity, PrincipalStress};
 pub use hardening::{Hardening, RateFactor, ThermalSoftening};
 pub use j2::J2Plasticity;
+pub use law::{History, PrincipalLaw, PrincipalState, StepStart};
 pub use neo_hooke::NeoHooke;
 pub use params::{HardeningLaw, MaterialParams, ParamError, RateLaw, ThermalLaw};
 pub use point::{
     uniaxial_curve, RateMeasure, UniaxialLoading, UniaxialPoint, CURVE_COLUMNS, MAX_SUBSTEP_STRAIN,
-};
-pub use principal::{
-    von_mises_flow, ElasticLaw, Elasticity, History, PrincipalLaw, PrincipalState, PrincipalStress,
-    StepStart,
 };
 
 use nalgebra::Matrix3;
