@@ -6,6 +6,7 @@
 //! and with dual numbers (exact parameter gradients) in the calibration. Each factor returns its
 //! value and its derivative, for the local Newton of the return map (Eq. 13).
 
+use super::series::exp_small;
 use num_dual::DualNum;
 
 /// Isotropic hardening `y(α)` of the yield stress with the plastic arc length `α`.
@@ -37,12 +38,37 @@ impl<T: DualNum<f64> + Copy> Hardening<T> {
     /// `(y(a), dy/da)` in Pa (see [`Hardening::yield_stress`], [`Hardening::slope`]; the same
     /// values, with one exponential for Eq. 10).
     pub fn value_and_slope(&self, a: T) -> (T, T) {
+        self.value_and_slope_with(a, self.decay(a))
+    }
+
+    /// `(y(a), dy/da)` in Pa with `decay` = [`Hardening::decay`] at `a` known.
+    pub fn value_and_slope_with(&self, a: T, decay: T) -> (T, T) {
         match *self {
             Self::Eq10 { y0, y_inf, h, eta } => {
-                let decay = (-eta * a).exp();
                 (y_inf + (y0 - y_inf) * decay + h * a, -eta * (y0 - y_inf) * decay + h)
             }
             Self::JohnsonCook { .. } => (self.yield_stress(a), self.slope(a)),
+        }
+    }
+
+    /// `exp(−eta·a)` of Eq. 10 (1 for the power law): what [`Hardening::value_and_slope_after`]
+    /// starts from.
+    pub fn decay(&self, a: T) -> T {
+        match *self {
+            Self::Eq10 { eta, .. } => (-eta * a).exp(),
+            Self::JohnsonCook { .. } => T::from(1.0),
+        }
+    }
+
+    /// `(y(a + da), dy/da(a + da))` in Pa with `decay` = [`Hardening::decay`] at `a` known: for
+    /// Eq. 10 `exp(−eta·(a + da)) = decay·exp(−eta·da)`, the second factor by its series for the
+    /// increment of a step (no exponential call).
+    pub fn value_and_slope_after(&self, a: T, decay: T, da: T) -> (T, T) {
+        match *self {
+            Self::Eq10 { eta, .. } => {
+                self.value_and_slope_with(a + da, decay * exp_small(-eta * da))
+            }
+            Self::JohnsonCook { .. } => self.value_and_slope(a + da),
         }
     }
 
@@ -348,6 +374,31 @@ mod tests {
         for t in [300.0, 700.0, 1500.0] {
             let fd = central(|x| soft.value_and_slope(x).0, t, 1e-4);
             assert!((soft.value_and_slope(t).1 - fd).abs() < 1e-6 * fd.abs(), "at {t} K");
+        }
+    }
+
+    #[test]
+    fn values_after_an_increment_are_those_at_its_end() {
+        let eq10 = Hardening::Eq10 { y0: 626e6, y_inf: 1041e6, h: 1586e6, eta: 150.4 };
+        let jc = Hardening::JohnsonCook { a: 626e6, b: 510e6, n: 0.26 };
+        for law in [eq10, jc] {
+            for a in [0.0, 0.013, 0.2] {
+                let decay = law.decay(a);
+                // No increment: the values at a, bit for bit.
+                assert_eq!(law.value_and_slope_after(a, decay, 0.0), law.value_and_slope(a));
+                // Increments inside and beyond the series' range (η da up to 0.06): the values
+                // with exp(−η (a + da)) to round-off (measured at most 1.8e-16 relative, so
+                // 2e-15).
+                for da in [1e-7, 3e-5, 2e-4, 4e-4] {
+                    let (y, slope) = law.value_and_slope_after(a, decay, da);
+                    let (y_end, slope_end) = law.value_and_slope(a + da);
+                    assert!((y - y_end).abs() <= 2e-15 * y_end, "{law:?} {a} {da}");
+                    assert!(
+                        (slope - slope_end).abs() <= 2e-15 * slope_end.abs(),
+                        "{law:?} {a} {da}"
+                    );
+                }
+            }
         }
     }
 

@@ -72,6 +72,8 @@ pub struct StepStart<T> {
     /// `(y(α_n), y'(α_n))` of the hardening, Pa, before the thermal factor; `None` for the
     /// elastic law.
     pub hardening: Option<(T, T)>,
+    /// `exp(−eta·α_n)` of Eq. 10 ([`Hardening::decay`]; 1 for other hardening or none).
+    pub decay: T,
 }
 
 /// The state after a principal-space stress update.

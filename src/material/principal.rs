@@ -84,6 +84,8 @@ struct Step<'a, T> {
     trial: Stretched<T>,
     start: &'a History<T>,
     hardening: &'a Hardening<T>,
+    /// [`Hardening::decay`] at `α_n`.
+    decay: T,
     /// The thermal factor `Θ(T_n)` (1 without thermal softening).
     softening: T,
     /// `1/Δt` in 1/s (0 without a rate factor).
@@ -121,9 +123,11 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// `y(α_n)`, `y'(α_n)` (one exponential for Eq. 10, where the elastic check and the radial
     /// start each took one).
     pub fn step_start(&self, start: &History<T>) -> StepStart<T> {
+        let decay = self.hardening.as_ref().map_or(T::from(1.0), |h| h.decay(start.alpha));
         StepStart {
             softening: self.softening(start),
-            hardening: self.hardening.as_ref().map(|h| h.value_and_slope(start.alpha)),
+            hardening: self.hardening.as_ref().map(|h| h.value_and_slope_with(start.alpha, decay)),
+            decay,
         }
     }
 
@@ -199,6 +203,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             trial: Stretched { eps: *eps_trial, stretches: trial.stretches },
             start: &start,
             hardening,
+            decay: at.decay,
             softening,
             inv_dt,
             log_offset,
@@ -301,7 +306,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// log offset) of `step`, and its derivative by `da`. Without rate and thermal factors it
     /// is Eq. 10 and its slope, exactly.
     fn flow(&self, step: &Step<T>, da: T, x4: T) -> Flow<T> {
-        let (y, slope) = step.hardening.value_and_slope(step.start.alpha + da);
+        let (y, slope) = step.hardening.value_and_slope_after(step.start.alpha, step.decay, da);
         if self.is_rate_independent_isothermal() {
             return Flow { stress: y, d_delta_alpha: slope };
         }
@@ -396,7 +401,9 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         let inv_dt = if self.rate.is_some() { dt.recip() } else { 0.0 };
         // The Jacobian does not depend on ε_trial; any value serves (∂R/∂ε_trial = −I).
         let here = Stretched { eps: state.eps, stretches: state.stretches };
-        let step = Step { trial: here, start, hardening, softening, inv_dt, log_offset: None };
+        let decay = hardening.decay(start.alpha);
+        let step =
+            Step { trial: here, start, hardening, decay, softening, inv_dt, log_offset: None };
         let sys = self.local_system(x, &step, &here);
         let zero = T::from(0.0);
         let jacobian = self.jacobian(&sys, &step);

@@ -8,12 +8,30 @@ use num_dual::DualNum;
 const NEAR_EXP: f64 = 9.765625e-4;
 
 /// `exp(x)`: for `|x| ≤` [`NEAR_EXP`] its Taylor series through `x⁶` (the remainder below
-/// `x⁷/7! < 2e-25`, far under round-off) by Horner's rule, else `x.exp()`.
+/// `x⁷/7! < 2e-25`, far under round-off), else `x.exp()`.
 #[inline(always)]
 pub(super) fn exp_near<T: DualNum<f64> + Copy>(x: T) -> T {
-    if x.re().abs() <= NEAR_EXP {
+    exp_within::<T, 6>(x, NEAR_EXP)
+}
+
+/// [`exp_small`] sums the series where `|x|` is at most this (2⁻⁵), else calls `exp`.
+const SMALL_EXP: f64 = 0.03125;
+
+/// `exp(x)`: for `|x| ≤` [`SMALL_EXP`] its Taylor series through `x⁸` (the remainder below
+/// `x⁹/9! < 8e-20`, under round-off), else `x.exp()`. The decay `exp(−η Δα)` of Eq. 10 over
+/// one explicit step lies there (η = 150, Δα ≤ 2e-4).
+#[inline(always)]
+pub(super) fn exp_small<T: DualNum<f64> + Copy>(x: T) -> T {
+    exp_within::<T, 8>(x, SMALL_EXP)
+}
+
+/// `exp(x)` by its Taylor series through `x^N` (Horner's rule) where `|x| ≤ bound`, else
+/// `x.exp()`.
+#[inline(always)]
+fn exp_within<T: DualNum<f64> + Copy, const N: usize>(x: T, bound: f64) -> T {
+    if x.re().abs() <= bound {
         let mut sum = T::from(1.0);
-        for k in (1..=6).rev() {
+        for k in (1..=N).rev() {
             sum = x * sum * (1.0 / k as f64) + 1.0;
         }
         return sum;
@@ -43,7 +61,7 @@ pub(crate) fn ln_near(x: f64) -> f64 {
 /// The series against `ln` and `exp`.
 #[cfg(test)]
 mod tests {
-    use super::{exp_near, ln_near, NEAR_EXP, NEAR_LN};
+    use super::{exp_near, exp_small, ln_near, NEAR_EXP, NEAR_LN, SMALL_EXP};
 
     #[test]
     fn ln_near_is_ln_to_round_off() {
@@ -74,6 +92,22 @@ mod tests {
         // Beyond it, exp itself.
         for x in [-0.5, -2.0 * NEAR_EXP, 1.5 * NEAR_EXP, 3.0, f64::NAN] {
             assert!(exp_near(x).to_bits() == x.exp().to_bits(), "x = {x}");
+        }
+    }
+
+    #[test]
+    fn exp_small_is_exp_to_round_off() {
+        // 2001 points across the series' range, its ends included: at most 2.2e-16 (1 ε) from
+        // exp measured, so 10 ε.
+        let mut worst = 0.0_f64;
+        for k in -1000..=1000 {
+            let x = SMALL_EXP * k as f64 / 1000.0;
+            worst = worst.max((exp_small(x) - x.exp()).abs() / x.exp());
+        }
+        assert!(worst <= 10.0 * f64::EPSILON, "{worst:e}");
+        // Beyond it, exp itself.
+        for x in [-0.5, -2.0 * SMALL_EXP, 1.5 * SMALL_EXP, 3.0, f64::NAN] {
+            assert!(exp_small(x).to_bits() == x.exp().to_bits(), "x = {x}");
         }
     }
 }
