@@ -1,5 +1,5 @@
-//! The constitutive law in principal logarithmic space: elastic laws and the exponential-map
-//! return of finite J2 plasticity (Eq. 9–13).
+//! The exponential-map return of finite J2 plasticity in principal logarithmic space (Eq.
+//! 9–13), for the law of [`super::law`] with the elastic laws of [`super::elasticity`].
 //!
 //! With the spectral decomposition `b_e = Σ b_i v_i⊗v_i` and the principal elastic logarithmic
 //! strains `ε_i = ½ ln b_i`, the exponential map of Eq. 13 reads, in the eigenbasis of the trial
@@ -21,9 +21,11 @@
 //! numbers in the calibration), so the parameter gradients the calibration sees are those of the
 //! very routine the solver runs. Nothing allocates.
 
-use super::{Hardening, MaterialError, RateFactor, ThermalSoftening};
+use super::elasticity::{flow_stiffness, von_mises_flow, PrincipalStress, Stretched};
+use super::law::{History, PrincipalLaw, PrincipalState, StepStart};
+use super::solve4::solve4;
+use super::{Hardening, MaterialError, RateFactor};
 use num_dual::DualNum;
-use serde::{Deserialize, Serialize};
 
 /// The local Newton stops when the scaled residual norm (strain units) is below this.
 const RETURN_TOLERANCE: f64 = 1e-13;
@@ -40,225 +42,12 @@ const GUESS_STEP: f64 = 1e-3;
 /// Bound on the iterations of the scalar radial pre-solve.
 const GUESS_MAX_ITERATIONS: usize = 60;
 
-/// Which elastic free energy relates the elastic strain to the Kirchhoff stress.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ElasticLaw {
-    /// Neo-Hooke energy of Eq. 12: `τ_i = λ/2 (J² − 1) + μ (exp(2ε_i) − 1)`, `J = exp(Σε)`.
-    #[default]
-    NeoHooke,
-    /// Hencky energy, quadratic in the log strain: `τ_i = λ tr ε + 2μ ε_i`.
-    Hencky,
-}
-
-/// Elastic law with its Lamé parameters (Pa), generic over the scalar `T`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Elasticity<T> {
-    /// Which free energy.
-    pub law: ElasticLaw,
-    /// First Lamé parameter λ, Pa.
-    pub lambda: T,
-    /// Shear modulus μ, Pa.
-    pub mu: T,
-}
-
-/// Principal Kirchhoff stresses (Pa) and their derivatives `D_ij = ∂τ_i/∂ε_j` (Pa) at the
-/// principal elastic log strains `ε_i`, with the stretches `b_i = exp(2ε_i)` they came from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PrincipalStress<T> {
-    /// Principal Kirchhoff stresses `τ_i`, Pa.
-    pub tau: [T; 3],
-    /// Elastic moduli `∂τ_i/∂ε_j`, Pa.
-    pub moduli: [[T; 3]; 3],
-    /// The principal values `b_i = exp(2ε_i)` of the elastic left Cauchy–Green tensor.
-    pub stretches: [T; 3],
-}
-
-impl<T: DualNum<f64> + Copy> Elasticity<T> {
-    /// Principal Kirchhoff stress and moduli for the principal elastic log strains `eps`
-    /// (Eq. 11 with Eq. 12, or the Hencky law).
-    pub fn principal_stress(&self, eps: &[T; 3]) -> PrincipalStress<T> {
-        self.principal_stress_stretched(eps, &eps.map(|e| (e * 2.0).exp()))
-    }
-
-    /// [`Elasticity::principal_stress`] at `eps` close to the strains `near.eps` whose stretches
-    /// `near.stretches` are known: `b_i = b_near,i · exp(2(ε_i − ε_near,i))`, the exponential of
-    /// the small difference by its series ([`exp_near`]): the local Newton's iterates differ
-    /// from the trial state and from each other by a plastic increment.
-    fn principal_stress_near(&self, eps: &[T; 3], near: &Stretched<T>) -> PrincipalStress<T> {
-        let b_i = |i: usize| near.stretches[i] * exp_near((eps[i] - near.eps[i]) * 2.0);
-        let b = [b_i(0), b_i(1), b_i(2)];
-        self.principal_stress_stretched(eps, &b)
-    }
-
-    /// [`Elasticity::principal_stress`] where the principal `b_i = exp(2ε_i)` are known
-    /// already (the eigenvalues of the trial `b_e`), which saves their exponentials; the Hencky
-    /// law's stress uses `eps` alone.
-    pub fn principal_stress_stretched(&self, eps: &[T; 3], b: &[T; 3]) -> PrincipalStress<T> {
-        let (lambda, mu) = (self.lambda, self.mu);
-        let zero = T::from(0.0);
-        let mut tau = [zero; 3];
-        let mut moduli = [[zero; 3]; 3];
-        match self.law {
-            ElasticLaw::NeoHooke => {
-                let j2 = b[0] * b[1] * b[2];
-                for i in 0..3 {
-                    tau[i] = lambda * 0.5 * (j2 - 1.0) + mu * (b[i] - 1.0);
-                    moduli[i] = [lambda * j2; 3];
-                    moduli[i][i] += mu * 2.0 * b[i];
-                }
-            }
-            ElasticLaw::Hencky => {
-                let trace = eps[0] + eps[1] + eps[2];
-                for i in 0..3 {
-                    tau[i] = lambda * trace + mu * 2.0 * eps[i];
-                    moduli[i] = [lambda; 3];
-                    moduli[i][i] += mu * 2.0;
-                }
-            }
-        }
-        PrincipalStress { tau, moduli, stretches: *b }
-    }
-}
-
-impl<T: DualNum<f64> + Copy> Elasticity<T> {
-    /// The free energy per unit reference volume at the principal elastic log strains `eps`,
-    /// J/m³: Neo-Hooke (Eq. 12) `λ/4 (J² − 1 − ln J²) + μ/2 (Σ b_i − 3 − ln J²)` with
-    /// `b_i = exp(2ε_i)`, or Hencky `λ/2 (tr ε)² + μ ε:ε`; `∂Ψ/∂ε_i` is the τ_i of
-    /// [`Elasticity::principal_stress`].
-    pub fn energy(&self, eps: &[T; 3]) -> T {
-        let (lambda, mu) = (self.lambda, self.mu);
-        let trace = eps[0] + eps[1] + eps[2];
-        match self.law {
-            ElasticLaw::NeoHooke => {
-                let ln_j2 = trace * 2.0;
-                let b_sum = eps.iter().fold(T::from(0.0), |s, e| s + (*e * 2.0).exp());
-                lambda * 0.25 * (ln_j2.exp() - 1.0 - ln_j2) + mu * 0.5 * (b_sum - 3.0 - ln_j2)
-            }
-            ElasticLaw::Hencky => {
-                let squares = eps[0] * eps[0] + eps[1] * eps[1] + eps[2] * eps[2];
-                lambda * 0.5 * trace * trace + mu * squares
-            }
-        }
-    }
-}
-
-impl Elasticity<f64> {
-    /// The same law with λ and μ lifted to the scalar type `T` (as constants).
-    pub fn lift<T: DualNum<f64> + Copy>(&self) -> Elasticity<T> {
-        Elasticity { law: self.law, lambda: T::from(self.lambda), mu: T::from(self.mu) }
-    }
-}
-
-/// Von Mises stress `q = √(3/2)|dev τ|` (Eq. 9) and the scaled flow direction
-/// `m = √(3/2) n = (3/2) dev τ / q` of principal stresses `tau`.
-pub fn von_mises_flow<T: DualNum<f64> + Copy>(tau: &[T; 3]) -> (T, [T; 3]) {
-    let mean = (tau[0] + tau[1] + tau[2]) * (1.0 / 3.0);
-    let s = [tau[0] - mean, tau[1] - mean, tau[2] - mean];
-    let q = ((s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) * 1.5).sqrt();
-    if q.re() == 0.0 {
-        return (q, [T::from(0.0); 3]);
-    }
-    let k = q.recip() * 1.5;
-    (q, [s[0] * k, s[1] * k, s[2] * k])
-}
-
-/// Elasticity plus optional hardening: the complete law in principal space.
-/// `hardening: None` is the purely elastic law; `rate` and `thermal` `None` (with any
-/// `heating`) is the paper's rate-independent, isothermal law.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PrincipalLaw<T> {
-    /// Elastic law and Lamé parameters.
-    pub elasticity: Elasticity<T>,
-    /// J2 plasticity with this hardening (Eq. 9, 10); `None` = purely elastic.
-    pub hardening: Option<Hardening<T>>,
-    /// Strain-rate factor on the flow stress; `None` = rate-independent (the paper).
-    pub rate: Option<RateFactor<T>>,
-    /// Thermal softening of the flow stress; `None` = no softening (the paper).
-    pub thermal: Option<ThermalSoftening<T>>,
-    /// Adiabatic heating `β / (ρ c_p)` in K/Pa: the temperature rise per unit plastic work
-    /// per unit volume (Taylor–Quinney β, reference density ρ, specific heat c_p).
-    pub heating: f64,
-}
-
-impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
-    /// The real parts of every parameter.
-    pub fn re(&self) -> PrincipalLaw<f64> {
-        let e = &self.elasticity;
-        PrincipalLaw {
-            elasticity: Elasticity { law: e.law, lambda: e.lambda.re(), mu: e.mu.re() },
-            hardening: self.hardening.as_ref().map(Hardening::re),
-            rate: self.rate.as_ref().map(RateFactor::re),
-            thermal: self.thermal.as_ref().map(ThermalSoftening::re),
-            heating: self.heating,
-        }
-    }
-}
-
-impl PrincipalLaw<f64> {
-    /// The same law with every parameter lifted to the scalar type `T` (as constants); set the
-    /// fields you differentiate for afterwards.
-    pub fn lift<T: DualNum<f64> + Copy>(&self) -> PrincipalLaw<T> {
-        PrincipalLaw {
-            elasticity: self.elasticity.lift(),
-            hardening: self.hardening.as_ref().map(Hardening::lift),
-            rate: self.rate.as_ref().map(RateFactor::lift),
-            thermal: self.thermal.as_ref().map(ThermalSoftening::lift),
-            heating: self.heating,
-        }
-    }
-}
-
-/// The internal variables a stress update starts from (besides the elastic strain).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct History<T> {
-    /// Accumulated plastic arc length `α_n` (Eq. 10), dimensionless.
-    pub alpha: T,
-    /// Temperature `T_n`, K.
-    pub temperature: T,
-    /// The plastic strain rate `Δα/Δt` of the previous step, 1/s (0: elastic or unknown).
-    /// Only where a rate-dependent return starts its Newton (a warm start: in an explicit run
-    /// consecutive steps have nearly the same rate); the converged answer does not depend on it.
-    pub rate: f64,
-}
-
-/// What a step's flow stress starts from ([`PrincipalLaw::step_start`]), evaluated once per
-/// update.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepStart<T> {
-    /// The thermal factor `Θ(T_n)` (1 without thermal softening).
-    pub softening: T,
-    /// `(y(α_n), y'(α_n))` of the hardening, Pa, before the thermal factor; `None` for the
-    /// elastic law.
-    pub hardening: Option<(T, T)>,
-}
-
 /// The flow stress at the end of a step and its derivative, for the local Newton.
 struct Flow<T> {
     /// `Y = y(α_n + Δα)·R(Δα/Δt)·Θ(T_n)`, Pa.
     stress: T,
     /// `∂Y/∂Δα`, Pa.
     d_delta_alpha: T,
-}
-
-/// The state after a principal-space stress update.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PrincipalState<T> {
-    /// Principal elastic log strains `ε_i = ½ ln b_e,i` after the step.
-    pub eps: [T; 3],
-    /// The principal values `b_e,i = exp(2ε_i)` of the elastic left Cauchy–Green tensor after
-    /// the step (computed with the final stress, so free here).
-    pub stretches: [T; 3],
-    /// Principal Kirchhoff stresses `τ_i` after the step, Pa.
-    pub tau: [T; 3],
-    /// Accumulated plastic arc length `α_{n+1}` after the step.
-    pub alpha: T,
-    /// Plastic increment `Δα ≥ 0` of this step (0 for an elastic step).
-    pub delta_alpha: T,
-    /// Temperature `T_{n+1} = T_n + (β / ρ c_p)·q·Δα` after the step (adiabatic heating), K.
-    pub temperature: T,
-    /// Local Newton iterations spent (0 for an elastic step).
-    pub iterations: usize,
 }
 
 /// Unknowns `(ε_1, ε_2, ε_3, Δα)` (or `ln Δα`, see [`Step`]) of the local Newton, with
@@ -295,6 +84,8 @@ struct Step<'a, T> {
     trial: Stretched<T>,
     start: &'a History<T>,
     hardening: &'a Hardening<T>,
+    /// [`Hardening::decay`] at `α_n`.
+    decay: T,
     /// The thermal factor `Θ(T_n)` (1 without thermal softening).
     softening: T,
     /// `1/Δt` in 1/s (0 without a rate factor).
@@ -332,9 +123,11 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// `y(α_n)`, `y'(α_n)` (one exponential for Eq. 10, where the elastic check and the radial
     /// start each took one).
     pub fn step_start(&self, start: &History<T>) -> StepStart<T> {
+        let decay = self.hardening.as_ref().map_or(T::from(1.0), |h| h.decay(start.alpha));
         StepStart {
             softening: self.softening(start),
-            hardening: self.hardening.as_ref().map(|h| h.value_and_slope(start.alpha)),
+            hardening: self.hardening.as_ref().map(|h| h.value_and_slope_with(start.alpha, decay)),
+            decay,
         }
     }
 
@@ -410,6 +203,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
             trial: Stretched { eps: *eps_trial, stretches: trial.stretches },
             start: &start,
             hardening,
+            decay: at.decay,
             softening,
             inv_dt,
             log_offset,
@@ -512,7 +306,7 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     /// log offset) of `step`, and its derivative by `da`. Without rate and thermal factors it
     /// is Eq. 10 and its slope, exactly.
     fn flow(&self, step: &Step<T>, da: T, x4: T) -> Flow<T> {
-        let (y, slope) = step.hardening.value_and_slope(step.start.alpha + da);
+        let (y, slope) = step.hardening.value_and_slope_after(step.start.alpha, step.decay, da);
         if self.is_rate_independent_isothermal() {
             return Flow { stress: y, d_delta_alpha: slope };
         }
@@ -607,7 +401,9 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
         let inv_dt = if self.rate.is_some() { dt.recip() } else { 0.0 };
         // The Jacobian does not depend on ε_trial; any value serves (∂R/∂ε_trial = −I).
         let here = Stretched { eps: state.eps, stretches: state.stretches };
-        let step = Step { trial: here, start, hardening, softening, inv_dt, log_offset: None };
+        let decay = hardening.decay(start.alpha);
+        let step =
+            Step { trial: here, start, hardening, decay, softening, inv_dt, log_offset: None };
         let sys = self.local_system(x, &step, &here);
         let zero = T::from(0.0);
         let jacobian = self.jacobian(&sys, &step);
@@ -720,212 +516,4 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
 /// The unknowns `(ε_trial − Δα m, x4)` of a radial start `Δα = guess` (x4: Δα or ln Δα).
 fn start_point<T: DualNum<f64> + Copy>(eps_trial: &[T; 3], m: &[T; 3], guess: T, x4: T) -> [T; 4] {
     [eps_trial[0] - m[0] * guess, eps_trial[1] - m[1] * guess, eps_trial[2] - m[2] * guess, x4]
-}
-
-/// Principal elastic log strains `eps` with their stretches `b_i = exp(2ε_i)`.
-#[derive(Clone, Copy)]
-struct Stretched<T> {
-    eps: [T; 3],
-    stretches: [T; 3],
-}
-
-/// [`exp_near`] sums the series where `|x|` is at most this (2⁻¹⁰), else calls `exp`.
-const NEAR_EXP: f64 = 9.765625e-4;
-
-/// `exp(x)`: for `|x| ≤` [`NEAR_EXP`] its Taylor series through `x⁶` (the remainder below
-/// `x⁷/7! < 2e-25`, far under round-off) by Horner's rule, else `x.exp()`.
-#[inline(always)]
-fn exp_near<T: DualNum<f64> + Copy>(x: T) -> T {
-    if x.re().abs() <= NEAR_EXP {
-        let mut sum = T::from(1.0);
-        for k in (1..=6).rev() {
-            sum = x * sum * (1.0 / k as f64) + 1.0;
-        }
-        return sum;
-    }
-    x.exp()
-}
-
-/// [`ln_near`] sums the series where `|x − 1|` is at most this (2⁻⁶), else calls `ln`: the
-/// principal values of the SHPB model's elastic `b_e` lie within 1 ± 0.012.
-const NEAR_LN: f64 = 0.015625;
-
-/// `ln(x)`: for `|x − 1| ≤` [`NEAR_LN`] the series `2 atanh z = 2 (z + z³/3 + … + z⁹/9)` of
-/// `z = (x − 1)/(x + 1)` (`|z| < 0.008`, the remainder `2 z¹¹/11 < 1e-23`, far under
-/// round-off; `x − 1` is exact there), else `x.ln()`.
-#[inline(always)]
-pub(crate) fn ln_near(x: f64) -> f64 {
-    let u = x - 1.0;
-    if u.abs() <= NEAR_LN {
-        let z = u / (x + 1.0);
-        let z2 = z * z;
-        let series = (((z2 * (1.0 / 9.0) + 1.0 / 7.0) * z2 + 1.0 / 5.0) * z2 + 1.0 / 3.0) * z2;
-        return 2.0 * z + 2.0 * z * series;
-    }
-    x.ln()
-}
-
-/// `m·D·m`: the stiffness of the principal stress along the flow direction `m` for the moduli
-/// `d` (Pa; for Hencky 3μ, as m is deviatoric with |m|² = 3/2).
-fn flow_stiffness<T: DualNum<f64> + Copy>(m: &[T; 3], d: &[[T; 3]; 3]) -> T {
-    let mut mdm = T::from(0.0);
-    for i in 0..3 {
-        for j in 0..3 {
-            mdm += m[i] * d[i][j] * m[j];
-        }
-    }
-    mdm
-}
-
-/// The in-order elimination of [`solve4`] keeps a pivot at least this fraction of every entry
-/// of its column below it: a bound on the growth of its multipliers (≤ 4).
-const IN_ORDER_PIVOT: f64 = 0.25;
-
-/// Solve the 4×4 system `a·x = b` by Gaussian elimination; `None` if `a` is singular. The
-/// return's Jacobian `[[I + Δα N D, m], [m D / 3μ, −Y'/3μ]]` is close to the identity in its
-/// strain block for the small increments of an explicit step, and its largest entries sit on
-/// the diagonal, so it is eliminated in the natural order (the strains, then the Schur
-/// complement of Δα), in straight-line code: the same numbers as partial pivoting whenever that
-/// would not swap. Where a pivot falls below [`IN_ORDER_PIVOT`] of an entry under it (large
-/// increments), it starts again with partial pivoting (on the real parts).
-fn solve4<T: DualNum<f64> + Copy>(a: [[T; 4]; 4], b: [T; 4]) -> Option<[T; 4]> {
-    eliminate_in_order(a, b).or_else(|| eliminate_pivoting(a, b))
-}
-
-/// Gaussian elimination of `a·x = b` in the natural order; `None` where a pivot fails
-/// [`IN_ORDER_PIVOT`] (or is zero or NaN).
-#[inline]
-fn eliminate_in_order<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[T; 4]> {
-    for col in 0..4 {
-        let pivot = a[col][col].re().abs();
-        // (A NaN pivot or entry fails the comparisons.)
-        let dominant =
-            pivot > 0.0 && (col + 1..4).all(|r| pivot >= IN_ORDER_PIVOT * a[r][col].re().abs());
-        if !dominant {
-            return None;
-        }
-        let inv = a[col][col].recip();
-        for row in col + 1..4 {
-            let f = a[row][col] * inv;
-            for k in col + 1..4 {
-                let v = a[col][k];
-                a[row][k] -= f * v;
-            }
-            let v = b[col];
-            b[row] -= f * v;
-        }
-    }
-    Some(back_substitute(&a, b))
-}
-
-/// Gaussian elimination of `a·x = b` with partial pivoting (on the real parts); `None` if `a`
-/// is singular.
-fn eliminate_pivoting<T: DualNum<f64> + Copy>(mut a: [[T; 4]; 4], mut b: [T; 4]) -> Option<[T; 4]> {
-    for col in 0..4 {
-        let pivot =
-            (col..4).max_by(|&r, &s| a[r][col].re().abs().total_cmp(&a[s][col].re().abs()))?;
-        let size = a[pivot][col].re().abs();
-        if size == 0.0 || size.is_nan() {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        let inv = a[col][col].recip();
-        let pivot_row = a[col];
-        for row in col + 1..4 {
-            let f = a[row][col] * inv;
-            for (dst, &v) in a[row].iter_mut().zip(&pivot_row).skip(col) {
-                *dst -= f * v;
-            }
-            let v = b[col];
-            b[row] -= f * v;
-        }
-    }
-    Some(back_substitute(&a, b))
-}
-
-/// `x` of the upper-triangular system that the elimination left in `a` and `b`.
-#[inline]
-fn back_substitute<T: DualNum<f64> + Copy>(a: &[[T; 4]; 4], b: [T; 4]) -> [T; 4] {
-    let mut x = b;
-    for row in (0..4).rev() {
-        let mut acc = x[row];
-        for k in row + 1..4 {
-            acc -= a[row][k] * x[k];
-        }
-        x[row] = acc / a[row][row];
-    }
-    x
-}
-
-/// The 4×4 solve and the series exponential against answers known independently.
-#[cfg(test)]
-mod tests {
-    use super::{eliminate_in_order, exp_near, ln_near, solve4, NEAR_EXP, NEAR_LN};
-
-    #[test]
-    fn ln_near_is_ln_to_round_off() {
-        // 20001 points across the series' range, its ends included: within round-off of ln,
-        // relative to the larger of |ln x| and ε (the same operations against Python's log:
-        // at most 1.7 ε).
-        let mut worst = 0.0_f64;
-        for k in -10000..=10000 {
-            let x = 1.0 + NEAR_LN * k as f64 / 10000.0;
-            let scale = x.ln().abs().max(f64::EPSILON);
-            worst = worst.max((ln_near(x) - x.ln()).abs() / scale);
-        }
-        assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
-        // Beyond it, ln itself.
-        for x in [0.5, 1.0 - 2.0 * NEAR_LN, 1.0 + 1.5 * NEAR_LN, 3.0, f64::NAN] {
-            assert!(ln_near(x).to_bits() == x.ln().to_bits(), "x = {x}");
-        }
-    }
-
-    #[test]
-    fn exp_near_is_exp_to_round_off() {
-        // 2001 points across the series' range, its ends included: within 2 ulp of exp.
-        for k in -1000..=1000 {
-            let x = NEAR_EXP * k as f64 / 1000.0;
-            let rel = (exp_near(x) - x.exp()).abs() / x.exp();
-            assert!(rel <= 2.0 * f64::EPSILON, "x = {x:e}: {rel:e}");
-        }
-        // Beyond it, exp itself.
-        for x in [-0.5, -2.0 * NEAR_EXP, 1.5 * NEAR_EXP, 3.0, f64::NAN] {
-            assert!(exp_near(x).to_bits() == x.exp().to_bits(), "x = {x}");
-        }
-    }
-
-    fn product(a: &[[f64; 4]; 4], x: &[f64; 4]) -> [f64; 4] {
-        a.map(|row| row.iter().zip(x).map(|(r, v)| r * v).sum())
-    }
-
-    #[test]
-    fn solve4_recovers_known_solutions_with_and_without_pivoting() {
-        let x = [0.3, -1.7, 2.2, 5e-3];
-        // Like the return's Jacobian: near the identity in the strain block, O(1) border.
-        let near_identity = [
-            [1.02, -0.01, -0.01, -1.0],
-            [-0.01, 1.005, 0.005, 0.5],
-            [-0.01, 0.005, 1.005, 0.5],
-            [-0.67, 0.33, 0.33, -0.004],
-        ];
-        // A zero leading pivot and a dominant entry below the diagonal: only pivoting solves it.
-        let needs_pivoting = [
-            [0.0, 1.0, 2.0, 0.5],
-            [3.0, 0.1, -1.0, 0.2],
-            [1.0, 4.0, 0.3, -2.0],
-            [0.5, -1.0, 2.5, 1.0],
-        ];
-        for (a, in_order) in [(near_identity, true), (needs_pivoting, false)] {
-            let b = product(&a, &x);
-            assert_eq!(eliminate_in_order(a, b).is_some(), in_order);
-            let got = solve4(a, b).expect("regular");
-            for k in 0..4 {
-                assert!((got[k] - x[k]).abs() < 1e-13, "{k}: {} vs {}", got[k], x[k]);
-            }
-        }
-        let mut singular = near_identity;
-        singular[3] = singular[0];
-        assert!(solve4(singular, [1.0; 4]).is_none());
-    }
 }
