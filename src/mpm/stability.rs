@@ -16,7 +16,7 @@
 //! (studies/numerics/nodal-bound.toml) it separates what was measured, within 0.1 % of
 //! dt = 5e-9 s up to 1.006 × it, +0.2 % at 1.08 ×, +4.9 % at 1.11 × and +16 % at 1.16 × it.
 
-use super::contact::{Contact, ContactPoints, RigidPlane};
+use super::contact::{with_surface, Contact, ContactPoints, RigidPlane, Surface};
 use super::grid::{Cell, Grid};
 use super::particles::Particles;
 use crate::mesh::hex;
@@ -46,6 +46,17 @@ pub fn nodal_spring_step(
     if points == ContactPoints::MaterialPoints || !ends_covered(particles, planes, band, end_area) {
         return None;
     }
+    with_surface!(points, S => start_spring_step::<S>(particles, grid, planes, penalty, band))
+}
+
+/// [`nodal_spring_step`] of the contact points of `S` once the ends are found flat.
+fn start_spring_step<S: Surface>(
+    particles: &Particles,
+    grid: &mut Grid,
+    planes: &[RigidPlane],
+    penalty: f64,
+    band: f64,
+) -> Option<f64> {
     let [lo, hi] = particles.corner_bounds();
     grid.fit(lo, hi).ok()?;
     let n_nodes = grid.nodes.len();
@@ -56,27 +67,18 @@ pub fn nodal_spring_step(
             to[st.nodes[n]] += amount * st.weights[n];
         }
     };
-    let kappa = penalty * points.penalty_share();
+    let kappa = penalty * S::PENALTY_SHARE;
     for p in 0..particles.len() {
         let (corners, dom, m) = (particles.corners(p), &particles.domain[p], particles.mass[p]);
         for a in 0..8 {
             add(&corners[a], &mut mass, m * dom.weights[a]);
         }
         let near = |x: &Vector3<f64>| planes.iter().any(|plane| plane.gap(x, 0.0) < band);
-        match points {
-            ContactPoints::MaterialPoints => {}
-            ContactPoints::Corners => {
-                for xa in corners.iter().filter(|xa| near(xa)) {
-                    add(xa, &mut stiffness, kappa);
-                }
-            }
-            ContactPoints::Faces => {
-                for face in &hex::FACES {
-                    if near(&hex::face_centre(&corners, face)) {
-                        face.iter().for_each(|&a| add(&corners[a], &mut stiffness, 0.25 * kappa));
-                    }
-                }
-            }
+        let xc = S::positions(&particles.x[p], &corners);
+        for slot in (0..S::PER_DOMAIN).filter(|&slot| near(&xc[slot])) {
+            S::carriers(slot, &dom.weights, |a, share| {
+                add(&corners[a], &mut stiffness, kappa * share);
+            });
         }
     }
     let omega2 = mass
@@ -111,21 +113,7 @@ pub fn spring_step_now(
 ) -> Option<f64> {
     rows.clear();
     rows.resize(grid.nodes.len(), [0.0; 2]);
-    let kappa = contact.law.penalty * contact.points.penalty_share();
-    let mass = |node: usize| grid.nodes[node].mass;
-    let mut reach = [(0, 0.0); 64];
-    for (p, slot) in contact.springs() {
-        let reach =
-            spring_reach(grid, &corner_cells[p], particles, contact.points, (p, slot), &mut reach);
-        // s_c = Σ_J ψ_J(c) / √m_J (over the nodes it reaches: a stencil's zero weight may sit
-        // on a node without mass), then row I gains κ ψ_I(c) and κ ψ_I(c) s_c.
-        let s_c: f64 =
-            reach.iter().filter(|(_, psi)| *psi > 0.0).map(|&(n, psi)| psi / mass(n).sqrt()).sum();
-        for &(node, psi) in reach {
-            rows[node][0] += kappa * psi;
-            rows[node][1] += kappa * psi * s_c;
-        }
-    }
+    with_surface!(contact.points, S => spring_rows::<S>(grid, corner_cells, particles, contact, rows));
     // With mirror planes, a spring's image acts on the images of the nodes it reaches beyond
     // a plane (whose masses are their images', Grid::set_mirror).
     for ghost in 0..rows.len() {
@@ -145,34 +133,51 @@ pub fn spring_step_now(
     (omega2 > 0.0).then(|| 2.0 / omega2.sqrt())
 }
 
-/// The nodes contact point `slot` of point `p` reaches, with its shares `ψ_I(c)`, written into
-/// `out` (a node may come more than once): through each of its corners' stencils (`cells`),
-/// one corner, a face's 4 corners a quarter each, or a material point's 8 with the domain's
-/// corner weights.
-fn spring_reach<'a>(
+/// Add the rows of [`spring_step_now`] of every spring in contact, with the contact points of
+/// `S`, to `rows` (zero, one per node): row I gains `κ ψ_I(c)` and `κ ψ_I(c) s_c`.
+fn spring_rows<S: Surface>(
+    grid: &Grid,
+    corner_cells: &[[Cell; 8]],
+    particles: &Particles,
+    contact: &Contact,
+    rows: &mut [[f64; 2]],
+) {
+    let kappa = contact.law.penalty * S::PENALTY_SHARE;
+    let mass = |node: usize| grid.nodes[node].mass;
+    let mut reach = [(0, 0.0); 64];
+    for (p, slot) in contact.springs() {
+        let weights = &particles.domain[p].weights;
+        let reach = spring_reach::<S>(grid, &corner_cells[p], weights, slot, &mut reach);
+        // s_c = Σ_J ψ_J(c) / √m_J (over the nodes it reaches: a stencil's zero weight may sit
+        // on a node without mass), then row I gains κ ψ_I(c) and κ ψ_I(c) s_c.
+        let s_c: f64 =
+            reach.iter().filter(|(_, psi)| *psi > 0.0).map(|&(n, psi)| psi / mass(n).sqrt()).sum();
+        for &(node, psi) in reach {
+            rows[node][0] += kappa * psi;
+            rows[node][1] += kappa * psi * s_c;
+        }
+    }
+}
+
+/// The nodes contact point `slot` of a point reaches, with its shares `ψ_I(c)`, written into
+/// `out` (a node may come more than once): through the stencils (`cells`) of the corners that
+/// carry it ([`Surface::carriers`]: one corner, a face's 4 corners a quarter each, or a
+/// material point's 8 with the domain's corner `weights`).
+fn spring_reach<'a, S: Surface>(
     grid: &Grid,
     cells: &[Cell; 8],
-    particles: &Particles,
-    points: ContactPoints,
-    (p, slot): (usize, usize),
+    weights: &[f64; 8],
+    slot: usize,
     out: &'a mut [(usize, f64); 64],
 ) -> &'a [(usize, f64)] {
     let mut len = 0;
-    let mut corner = |a: usize, share: f64| {
+    S::carriers(slot, weights, |a, share| {
         let st = grid.cell_stencil(&cells[a]);
         for n in 0..8 {
             out[len] = (st.nodes[n], share * st.weights[n]);
             len += 1;
         }
-    };
-    match points {
-        ContactPoints::Corners => corner(slot, 1.0),
-        ContactPoints::Faces => hex::FACES[slot].iter().for_each(|&a| corner(a, 0.25)),
-        ContactPoints::MaterialPoints => {
-            let weights = &particles.domain[p].weights;
-            (0..8).for_each(|a| corner(a, weights[a]));
-        }
-    }
+    });
     &out[..len]
 }
 

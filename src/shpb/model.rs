@@ -240,26 +240,13 @@ impl ShpbModel {
         self.spring_step = Some(SpringWatch { lowest_s: step, at_s: at });
     }
 
-    /// [`ShpbModel::step`] without the springs' check.
+    /// [`ShpbModel::step`] without the springs' check: the loading chosen when the model was
+    /// built, the prescribed velocity of s_i or the bars, steps the solver.
     fn step_loaded(&mut self) -> Result<(), Unstable> {
-        let s = &mut self.solver;
-        let (t, dt) = (s.time + s.dt, s.dt);
-        let (Some(bars), Some(contact)) = (&mut self.bars, &mut s.contact) else {
-            return s.step();
-        };
-        if let Some(drive) = contact.drive_mut(INCIDENT) {
-            drive.load = bars.incident_load(t) / self.symmetry.copies();
+        match &mut self.bars {
+            None => self.solver.step(),
+            Some(bars) => step_between_bars(&mut self.solver, bars, self.symmetry.copies()),
         }
-        s.step()?;
-        let whole = |d: &ImpedanceDrive| share(*d, self.symmetry.copies());
-        let drives = s
-            .contact
-            .as_ref()
-            .and_then(|c| Some((whole(c.drive(INCIDENT)?), whole(c.drive(TRANSMISSION)?))));
-        if let Some((incident, transmitted)) = drives {
-            bars.observe(s.time, dt, &incident, &transmitted);
-        }
-        Ok(())
     }
 
     /// The forces and kinematics now.
@@ -311,6 +298,27 @@ impl ShpbModel {
             bars: self.bars.as_ref().map(|b| b.now),
         }
     }
+}
+
+/// One step of `s` between the `bars`, of which the model is the `1 / copies` share: the
+/// incident bar's load at the step's end time is set on s_i first, and the faces are recorded
+/// after it.
+fn step_between_bars(s: &mut Solver, bars: &mut BarLoading, copies: f64) -> Result<(), Unstable> {
+    let (t, dt) = (s.time + s.dt, s.dt);
+    let Some(contact) = &mut s.contact else { return s.step() };
+    if let Some(drive) = contact.drive_mut(INCIDENT) {
+        drive.load = bars.incident_load(t) / copies;
+    }
+    s.step()?;
+    let whole = |d: &ImpedanceDrive| share(*d, copies);
+    let drives = s
+        .contact
+        .as_ref()
+        .and_then(|c| Some((whole(c.drive(INCIDENT)?), whole(c.drive(TRANSMISSION)?))));
+    if let Some((incident, transmitted)) = drives {
+        bars.observe(s.time, dt, &incident, &transmitted);
+    }
+    Ok(())
 }
 
 /// The initial volume `V0` (m³) and height `l0` (m) of `particles` (the modelled part with

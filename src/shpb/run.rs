@@ -307,11 +307,7 @@ pub fn picture_title(case: &Case) -> String {
     let mesh = std::path::Path::new(&case.specimen.mesh)
         .file_name()
         .map_or(case.specimen.mesh.clone(), |n| n.to_string_lossy().into_owned());
-    let points = match case.contact.points {
-        crate::mpm::ContactPoints::Corners => "corners",
-        crate::mpm::ContactPoints::Faces => "faces",
-        crate::mpm::ContactPoints::MaterialPoints => "material points",
-    };
+    let points = case.contact.points.description();
     format!("{}: {mesh} on {grid}, μ = {}, contact on {points}", case.name, case.contact.friction)
 }
 
