@@ -180,7 +180,7 @@ pub fn fit_from(
         }
         // A line search left the admissible region (the driver failed there): restart from
         // the best point with a shorter first step.
-        weight *= 0.1;
+        weight *= RESTART_WEIGHT;
     }
     Err(CalibrateError::NotConverged { iterations, reason: last_reason })
 }
@@ -189,6 +189,18 @@ pub fn fit_from(
 const FIRST_STEP: f64 = 0.1;
 /// L-BFGS runs after a failed line search before giving up.
 const RESTARTS: usize = 6;
+/// Each restart scales the objective (and so its first step) by this factor.
+const RESTART_WEIGHT: f64 = 0.1;
+/// L-BFGS memory (pairs kept).
+const MEMORY: usize = 7;
+/// An L-BFGS run ends when the gradient of the scaled objective falls below this times its
+/// scale (the weight).
+const GRADIENT_TOLERANCE: f64 = 1e-13;
+/// An L-BFGS run ends when the scaled objective changes by less than this times its scale.
+const COST_TOLERANCE: f64 = 1e-16;
+/// The offset of the yield point in the start estimate: the first stress below
+/// `E (ε − offset)` (the usual 0.2 % offset yield).
+const YIELD_OFFSET: f64 = 0.002;
 /// A point counts as the optimum if every gradient component is below this.
 const STATIONARY: f64 = 1e-9;
 
@@ -200,9 +212,9 @@ fn lbfgs(
     max_iterations: u64,
 ) -> Result<(Vec<f64>, u64, TerminationReason), CalibrateError> {
     let problem = Problem { objective, weight, cache: RefCell::new(None) };
-    let solver = LBFGS::new(MoreThuenteLineSearch::new(), 7)
-        .with_tolerance_grad(1e-13 * weight)
-        .and_then(|s| s.with_tolerance_cost(1e-16 * weight))
+    let solver = LBFGS::new(MoreThuenteLineSearch::new(), MEMORY)
+        .with_tolerance_grad(GRADIENT_TOLERANCE * weight)
+        .and_then(|s| s.with_tolerance_cost(COST_TOLERANCE * weight))
         .map_err(|e| CalibrateError::Optimizer(e.to_string()))?;
     let result = Executor::new(problem, solver)
         .configure(|state| state.param(DVector::from_column_slice(u0)).max_iters(max_iterations))
@@ -314,7 +326,7 @@ fn hardening_estimate(curve: &Curve, material: &mut MaterialParams) {
     let e = material.youngs_modulus;
     let (strain, stress) = (&curve.strain, &curve.stress);
     let peak = stress.iter().fold(0.0_f64, |m, s| m.max(*s));
-    let yield_index = (0..strain.len()).find(|&i| stress[i] < e * (strain[i] - 0.002));
+    let yield_index = (0..strain.len()).find(|&i| stress[i] < e * (strain[i] - YIELD_OFFSET));
     let y0 = yield_index.map_or(peak, |i| stress[i]).max(1e-3 * peak);
     let first = yield_index.unwrap_or(0);
     let alpha: Vec<f64> =

@@ -10,6 +10,7 @@ pub mod fit;
 pub mod model_fit;
 pub mod objective;
 pub mod stats;
+pub mod stopping;
 
 pub use curve::{
     Curve, CurveKind, FitStart, MIN_TEST_POINTS, STRAIN_RATE_COLUMN, TEMPERATURE_COLUMN,

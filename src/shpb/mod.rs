@@ -8,6 +8,7 @@ pub mod bars;
 pub mod case;
 pub mod figures;
 pub mod model;
+pub mod penalty;
 pub mod render;
 pub mod run;
 pub mod summary;

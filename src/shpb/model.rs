@@ -9,7 +9,8 @@
 use super::bars::{record_samples, record_span, BarLoading, IncidentWave};
 use super::case::{Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::{HistoryRow, SpringWatch};
-use super::time_step::StableTimeStep;
+pub use super::time_step::SPRING_CHECK_STEPS;
+use super::time_step::{StableTimeStep, CONTACT_BAND, STEP_COUNT_SLACK};
 pub use super::warnings::DOMAIN_CELL_RATIO;
 use super::warnings::{resolution_warning, spring_watch_warning};
 use crate::limits;
@@ -130,13 +131,9 @@ pub struct ShpbModel {
     pub spring_step: Option<SpringWatch>,
 }
 
-/// Steps between two checks of the contact springs' stable step during a run
-/// ([`ShpbModel::spring_step`]).
-pub const SPRING_CHECK_STEPS: usize = 10;
-
-/// Contact points within this fraction of the point size of a plane at the start are the ones
-/// in contact there (the specimen's end faces), whose springs the nodal bound counts.
-const CONTACT_BAND: f64 = 0.01;
+/// How far the grid may reach beyond the specimen's box, in specimen sizes each way: a corner
+/// beyond it means the run has blown up.
+pub const GRID_REACH: f64 = 3.0;
 
 /// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
 const RECORD_CHUNK: usize = 1024;
@@ -168,15 +165,9 @@ impl ShpbModel {
         let spacing = Vector3::from(case.grid_spacing()?);
         let limits = grid_limits(extent.lo, extent.hi);
         let modulus = material.p_wave_modulus();
-        let stiff = case.contact.penalty.value().unwrap_or(modulus * extent.size);
-        check_size(
-            &case.grid_spacing()?,
-            extent.whole_lo,
-            extent.hi,
-            stiff,
-            modulus * extent.size,
-            case,
-        )?;
+        let auto = super::penalty::auto_penalty(modulus, extent.size);
+        let stiff = case.contact.penalty.value().unwrap_or(auto);
+        check_size(&case.grid_spacing()?, extent.whole_lo, extent.hi, stiff, auto, case)?;
         let grid_limit = spacing.min() / (modulus / material.density()).sqrt();
         let stable_dt = StableTimeStep {
             grid: grid_limit,
@@ -409,12 +400,15 @@ fn check_size(
     Ok(())
 }
 
+/// Relative round-off tolerated when a specimen as wide as the bars is checked against them.
+const BAR_FIT_TOLERANCE: f64 = 1e-9;
+
 /// Refuse a specimen whose mesh spans more across the axis (x, z; `extent` is its box's size,
 /// m) than `bars.diameter`: the specimen sits on the bar face. The mesh's real extent, not the
 /// nominal `specimen.diameter` (a mesh file has its own size).
 pub fn check_within_bars(case: &Case, extent: Vector3<f64>) -> Result<(), CaseError> {
     let across = extent.x.max(extent.z);
-    if across <= case.bars.diameter * (1.0 + 1e-9) {
+    if across <= case.bars.diameter * (1.0 + BAR_FIT_TOLERANCE) {
         return Ok(());
     }
     Err(CaseError::Invalid {
@@ -548,7 +542,7 @@ fn time_steps(
     };
     let end = case.loading.end_time;
     check_cost(end, dt_target, points)?;
-    let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    let n_steps = (end / dt_target * (1.0 - STEP_COUNT_SLACK)).ceil().max(1.0) as usize;
     Ok((n_steps, end / n_steps as f64))
 }
 
@@ -565,7 +559,8 @@ fn plane_contact(
     let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
     let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
     let planes = shpb_planes(extent.lo.y, extent.hi.y, velocity);
-    let mut contact = Contact::new(planes, law, case.contact.points, extent.size, n);
+    let bound = super::penalty::penetration_bound(extent.size);
+    let mut contact = Contact::new(planes, law, case.contact.points, bound, n);
     if let Some(bars) = bars {
         contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
         contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
@@ -573,11 +568,11 @@ fn plane_contact(
     contact
 }
 
-/// The region the grid may cover: the specimen's box grown by three times its size each way.
-/// A corner beyond it means the run has blown up.
+/// The region the grid may cover: the specimen's box grown by [`GRID_REACH`] times its size
+/// each way.
 fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
     let size = (hi - lo).max();
-    [lo.add_scalar(-3.0 * size), hi.add_scalar(3.0 * size)]
+    [lo.add_scalar(-GRID_REACH * size), hi.add_scalar(GRID_REACH * size)]
 }
 
 /// Largest distance of a domain corner from the loading axis (x = z = 0), m.

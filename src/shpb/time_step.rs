@@ -1,5 +1,21 @@
-//! The stable time step of a model and the safety factors of its automatic step: one place for
-//! the step's numerical policy (each factor with what it was measured on).
+//! The stable time step of a model and the numerical parameters of the step and its stability:
+//! one place for the step's numerical policy (each with what it was measured on).
+//!
+//! | Parameter | Meaning | Unit | Value | Why |
+//! |---|---|---|---|---|
+//! | [`GRID_SAFETY`] | factor on the grid CFL limit `h / c_p` for `time.safety = "auto"` | 1 | 0.5 | 0.9 fails or drifts on fine grids |
+//! | [`CORNER_PENALTY_SAFETY`] | factor on the penalty limit, face or corner contact, `"auto"` | 1 | 0.9 | within 0.07 % of dt = 5e-9 s |
+//! | [`POINT_PENALTY_SAFETY`] | factor on the penalty limit, point contact, `"auto"` | 1 | 0.5 | 0.9 fails on B1/G3 |
+//! | [`super::penalty`] | the automatic penalty and the penetration bound | | | see there |
+//! | [`CONTACT_BAND`] | contact points this close to a plane at the start (in point sizes) are the ends in contact | 1 | 0.01 | the specimen's end faces, not the next layer |
+//! | [`crate::mpm::stability::END_COVERAGE`] | share of the end area the faces in contact must cover for the nodal bound | 1 | 0.9 | below it the ends are not flat |
+//! | [`SPRING_CHECK_STEPS`] | steps between two checks of the springs' stable step during a run | steps | 10 | a check costs about half a contact pass |
+//! | [`STEP_COUNT_SLACK`] | relative slack when counting the steps to the end time | 1 | 1e-12 | `end / dt` a round-off above an integer takes no extra step |
+//! | [`super::model::GRID_REACH`] | how far (in specimen sizes) the grid may reach beyond the specimen's box | 1 | 3 | a corner beyond it means the run blew up |
+//! | [`super::model::DOMAIN_CELL_RATIO`] | point size over grid spacing above which a run warns | 1 | 1.3 | the grid does not resolve larger points (f_i −2 % at 1.33, −14 % at 1.5) |
+//!
+//! What a user sets lives in the case file: `time.dt`, `time.safety` ([`crate::limits::TIME_STEP`],
+//! [`crate::limits::SAFETY`]) and `contact.penalty_bound` (docs/case-file.md).
 
 use crate::mpm::ContactPoints;
 
@@ -32,6 +48,20 @@ pub const CORNER_PENALTY_SAFETY: f64 = 0.9;
 /// Safety factor on the penalty limit for point contact and `safety = "auto"`: at 0.9 B1/G3
 /// fails and at 1.0 B3/G3 is 12 % off; 0.5 is within 0.15 %.
 pub const POINT_PENALTY_SAFETY: f64 = 0.5;
+
+/// Contact points within this fraction of the point size of a plane at the start are the ones
+/// in contact there (the specimen's end faces), whose springs the nodal bound counts.
+pub const CONTACT_BAND: f64 = 0.01;
+
+/// Steps between two checks of the contact springs' stable step during a run
+/// ([`super::model::ShpbModel::spring_step`]): a check costs about half a contact pass (callgrind,
+/// B3/G2 quarter: 1.8e5 instructions against 3.9e5), so every 10th step adds about 5 %
+/// of the contact's cost.
+pub const SPRING_CHECK_STEPS: usize = 10;
+
+/// Relative slack of the step count `ceil(end_time / dt (1 − slack))`: an end time that is a
+/// round-off above a whole number of steps takes no extra step.
+pub const STEP_COUNT_SLACK: f64 = 1e-12;
 
 impl StableTimeStep {
     /// The governing (smaller) limit, s.

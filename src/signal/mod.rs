@@ -16,6 +16,7 @@ pub mod savgol;
 pub mod setup;
 pub mod synthetic;
 pub mod table;
+pub mod thresholds;
 pub mod waves;
 
 pub use faces::{analyze_faces, FaceWaves, WaveColumns};

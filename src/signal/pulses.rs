@@ -94,6 +94,10 @@ impl GaugeSignals {
     }
 }
 
+/// Largest relative deviation of a record's time step from its median step (0.1 %): a
+/// record's clock is uniform to far better, and a step off by more is a lost or late sample.
+pub const UNIFORM_STEP: f64 = 1e-3;
+
 /// The first sample of `time` (index ≥ 1) whose step from its predecessor does not advance or
 /// deviates from the record's step (the median step, so that one gap does not shift the
 /// reference) by more than 0.1 %, with that step and the expected one. `None` for a uniform
@@ -108,7 +112,7 @@ pub fn uneven_sample(time: &[f64]) -> Option<(usize, f64, f64)> {
     let expected = if median > 0.0 && median.is_finite() { median } else { f64::NAN };
     time.windows(2).enumerate().find_map(|(i, w)| {
         let step = w[1] - w[0];
-        let within = (step - expected).abs() <= 1e-3 * expected;
+        let within = (step - expected).abs() <= UNIFORM_STEP * expected;
         let bad = step.is_nan() || step <= 0.0 || !within;
         bad.then_some((i + 1, step, expected))
     })
@@ -288,6 +292,9 @@ pub fn correlate(
     Ok((lo + best) as f64 * dt + offset * dt)
 }
 
+/// The Gauss–Newton refinement of the two delays ends at a step below this, samples.
+const SHIFT_RESOLUTION: f64 = 1e-6;
+
 /// Delays by cross-correlation: the reflected pulse against the inverted incident pulse
 /// (tensile where the incident is compressive), the transmitted pulse against ε_I + ε_R; then
 /// both together by Gauss–Newton on the equilibrium residual Σ (ε_I + ε_R − ε_T)², which
@@ -336,7 +343,7 @@ fn correlated_delays(
             break;
         }
         (x_r, x_t) = (x_r + step_r, x_t + step_t);
-        if step_r.abs().max(step_t.abs()) < 1e-6 {
+        if step_r.abs().max(step_t.abs()) < SHIFT_RESOLUTION {
             break;
         }
     }

@@ -1,5 +1,5 @@
 //! The plane reaction against the forces given to the points, in a running SHPB model (the
-//! contact law itself is tested beside it, in src/mpm/contact.rs).
+//! contact law itself is tested beside it, in src/mpm/contact/law.rs).
 
 use nalgebra::Vector3;
 

@@ -80,6 +80,10 @@ impl std::str::FromStr for Method {
 }
 /// L-BFGS memory (pairs kept).
 const MEMORY: usize = 7;
+/// An L-BFGS run ends when the gradient of the objective falls below this.
+pub const GRADIENT_TOLERANCE: f64 = 1e-10;
+/// An L-BFGS run ends when the objective changes by less than this between iterations.
+pub const COST_TOLERANCE: f64 = 1e-12;
 
 /// One L-BFGS iteration as iterations.csv lists it (iteration 0 is the start).
 #[derive(Clone, Debug, PartialEq)]
@@ -182,8 +186,8 @@ fn gauss_newton_hessian(lin: &Linearization, weight: f64) -> DMatrix<f64> {
 fn lbfgs(problem: &Problem) -> Result<Option<String>, ModelFitError> {
     let n = problem.m.ncols();
     let solver = LBFGS::new(line_search()?, MEMORY)
-        .with_tolerance_grad(1e-10)
-        .and_then(|s| s.with_tolerance_cost(1e-12))
+        .with_tolerance_grad(GRADIENT_TOLERANCE)
+        .and_then(|s| s.with_tolerance_cost(COST_TOLERANCE))
         .map_err(optimizer)?;
     let run = Executor::new(problem, solver)
         .configure(|state| state.param(DVector::zeros(n)).max_iters(problem.options.max_iterations))

@@ -40,6 +40,10 @@ impl ImpedanceDrive {
     }
 }
 
+/// Newton iterations of [`impedance_step`] beyond one per gap: the root is exact after at most
+/// `gaps.len() + 2` (one spare).
+pub const EXTRA_ITERATIONS: usize = 3;
+
 /// The displacement u (m) of an impedance-driven plane over one step of `dt` (s): the root of
 /// `κ Σ_a max(0, u − g_a) = load − Z u / Δt`, with `gaps` g_a the gaps (m) of the contact points
 /// within reach at the start of the step, `stiffness` κ each (N/m), `load` (N) and `impedance`
@@ -59,7 +63,7 @@ pub fn impedance_step(
 ) -> f64 {
     let damping = impedance / dt;
     let mut u = guess.min(load / damping);
-    for _ in 0..gaps.len() + 3 {
+    for _ in 0..gaps.len() + EXTRA_ITERATIONS {
         let (count, sum) = gaps
             .iter()
             .filter(|&&g| g < u)

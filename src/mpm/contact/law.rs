@@ -56,6 +56,7 @@ impl PenaltyLaw {
     }
 
     /// [`PenaltyLaw::force`] against the plane through `origin` (m) with unit normal `n`.
+    #[inline(always)]
     pub fn force_at(
         &self,
         origin: &Vector3<f64>,

@@ -133,6 +133,7 @@ impl PassContext<'_> {
     /// corners, a mean of them, or the point, all inside the corners' convex hull, so the
     /// nearest of them is no nearer than the nearest corner) at least as far as the plane's
     /// reach (0 for a prescribed plane).
+    #[inline(always)]
     fn clear(&self, corners: &[Vector3<f64>; 8]) -> bool {
         self.planes.iter().zip(self.origins).zip(self.reach).all(|((plane, origin), reach)| {
             let (n, band) = (plane.normal.into_inner(), reach.unwrap_or(0.0));
@@ -155,21 +156,13 @@ impl PassContext<'_> {
         let mut found = PointPass { depth: f64::NEG_INFINITY, near: false };
         for (k, (plane, role)) in self.planes.iter().zip(self.roles).enumerate() {
             let (origin, n) = (&self.origins[k], plane.normal.into_inner());
-            let slots = (0..S::PER_DOMAIN).map(|a| (k * S::PER_DOMAIN + a, &xc[a]));
-            let mut force = |s: usize, xa: &Vector3<f64>| {
-                forces[s] = self.law.force_at(origin, &n, xa, &mut attach[s]);
-                found.depth = found.depth.max(-(xa - origin).dot(&n));
-            };
-            match *role {
-                PlaneRole::Skip => {}
-                PlaneRole::Force => slots.for_each(|(s, xa)| force(s, xa)),
-                PlaneRole::ForceWithin(band) => {
-                    // (`!(g >= band)`: a NaN gap takes the force, which reports it.)
-                    slots.filter(|&(s, _)| !(gaps[s] >= band)).for_each(|(s, xa)| force(s, xa));
-                }
+            let base = k * S::PER_DOMAIN;
+            let within = match *role {
+                PlaneRole::Skip => continue,
                 PlaneRole::NoteGaps(band) => {
-                    for (s, xa) in slots {
-                        let gap = (xa - origin).dot(&n);
+                    for a in 0..S::PER_DOMAIN {
+                        let s = base + a;
+                        let gap = (xc[a] - origin).dot(&n);
                         gaps[s] = gap;
                         forces[s] = Vector3::zeros();
                         if gap < band {
@@ -178,7 +171,19 @@ impl PassContext<'_> {
                             attach[s] = None;
                         }
                     }
+                    continue;
                 }
+                PlaneRole::Force => None,
+                PlaneRole::ForceWithin(band) => Some(band),
+            };
+            for a in 0..S::PER_DOMAIN {
+                let (s, xa) = (base + a, &xc[a]);
+                // (A NaN gap is not beyond the reach: it takes the force, which reports it.)
+                if within.is_some_and(|band| gaps[s] >= band) {
+                    continue;
+                }
+                forces[s] = self.law.force_at(origin, &n, xa, &mut attach[s]);
+                found.depth = found.depth.max(-(xa - origin).dot(&n));
             }
         }
         found
