@@ -1,10 +1,11 @@
 //! Where the rigid planes look for penetration in a particle domain, and how the contact
 //! points' forces reach the grid: the contact modes of case key `contact.points`.
 //!
-//! Each mode is one type implementing [`Surface`]; [`ContactPoints`] names them in the case
-//! file, and [`with_surface!`] picks the type once per contact pass, so the code that runs per
-//! point is compiled for one mode (its contact points per domain a constant). A new mode is a
-//! new type here, a variant of [`ContactPoints`] and a line of [`with_surface!`].
+//! Each mode is one type implementing the crate's `Surface` trait; [`ContactPoints`] names them
+//! in the case file, and the `with_surface!` macro picks the type once per contact pass, so the
+//! code that runs per point is compiled for one mode (its contact points per domain a
+//! constant). A new mode is a new type here, a variant of [`ContactPoints`] and a line of
+//! `with_surface!`.
 
 use crate::mesh::hex;
 use nalgebra::Vector3;
