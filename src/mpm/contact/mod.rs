@@ -135,11 +135,17 @@ impl PassContext<'_> {
     /// reach (0 for a prescribed plane).
     #[inline(always)]
     fn clear(&self, corners: &[Vector3<f64>; 8]) -> bool {
-        self.planes.iter().zip(self.origins).zip(self.reach).all(|((plane, origin), reach)| {
+        for ((plane, origin), reach) in self.planes.iter().zip(self.origins).zip(self.reach) {
             let (n, band) = (plane.normal.into_inner(), reach.unwrap_or(0.0));
-            // (A NaN gap is not clear: the point then takes the full pass.)
-            corners.iter().all(|corner| (corner - origin).dot(&n) >= band)
-        })
+            for corner in corners {
+                // (A NaN gap is not clear: the point then takes the full pass.)
+                let beyond = (corner - origin).dot(&n) >= band;
+                if !beyond {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     /// The pairs (slots of [`Surface`]: their `forces`, N, attachments `attach` and `gaps`, m)
