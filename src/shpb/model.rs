@@ -135,6 +135,9 @@ pub struct ShpbModel {
 /// beyond it means the run has blown up.
 pub const GRID_REACH: f64 = 3.0;
 
+/// Relative round-off tolerated when a specimen as wide as the bars is checked against them.
+const BAR_FIT_TOLERANCE: f64 = 1e-9;
+
 /// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
 const RECORD_CHUNK: usize = 1024;
 
@@ -291,9 +294,8 @@ impl ShpbModel {
     }
 }
 
-/// One step of `s` between the `bars`, of which the model is the `1 / copies` share: the
-/// incident bar's load at the step's end time is set on s_i first, and the faces are recorded
-/// after it.
+/// One step of `s` between the `bars` (the model a `1 / copies` share): the incident bar's load
+/// at the step's end time is set on s_i first, and the faces are recorded after it.
 fn step_between_bars(s: &mut Solver, bars: &mut BarLoading, copies: f64) -> Result<(), Unstable> {
     let (t, dt) = (s.time + s.dt, s.dt);
     let Some(contact) = &mut s.contact else { return s.step() };
@@ -301,13 +303,9 @@ fn step_between_bars(s: &mut Solver, bars: &mut BarLoading, copies: f64) -> Resu
         drive.load = bars.incident_load(t) / copies;
     }
     s.step()?;
-    let whole = |d: &ImpedanceDrive| share(*d, copies);
-    let drives = s
-        .contact
-        .as_ref()
-        .and_then(|c| Some((whole(c.drive(INCIDENT)?), whole(c.drive(TRANSMISSION)?))));
-    if let Some((incident, transmitted)) = drives {
-        bars.observe(s.time, dt, &incident, &transmitted);
+    let Some(c) = &s.contact else { return Ok(()) };
+    if let (Some(incident), Some(transmitted)) = (c.drive(INCIDENT), c.drive(TRANSMISSION)) {
+        bars.observe(s.time, dt, &share(*incident, copies), &share(*transmitted, copies));
     }
     Ok(())
 }
@@ -352,8 +350,9 @@ fn bar_loading(
 }
 
 /// The specimen's extent against the specimen-size range (a mesh file in mm is 1000 × too
-/// large) and, between bars, against the bars' diameter, the grid against the specimen ([`crate::shpb::case::check_grid`]) and an explicit
-/// penalty against the automatic one `auto` ([`crate::limits::PENALTY_FACTOR`]).
+/// large) and, between bars, against the bars' diameter, the grid against the specimen
+/// ([`crate::shpb::case::check_grid`]) and an explicit penalty against the automatic one `auto`
+/// ([`crate::limits::PENALTY_FACTOR`]).
 fn check_size(
     spacing: &[f64; 3],
     lo: Vector3<f64>,
@@ -399,9 +398,6 @@ fn check_size(
     }
     Ok(())
 }
-
-/// Relative round-off tolerated when a specimen as wide as the bars is checked against them.
-const BAR_FIT_TOLERANCE: f64 = 1e-9;
 
 /// Refuse a specimen whose mesh spans more across the axis (x, z; `extent` is its box's size,
 /// m) than `bars.diameter`: the specimen sits on the bar face. The mesh's real extent, not the
