@@ -10,6 +10,7 @@ pub(crate) mod fit;
 pub mod model_fit;
 pub(crate) mod objective;
 pub(crate) mod stats;
+pub(crate) mod stopping;
 
 pub use curve::{
     fit_warnings, Curve, CurveKind, FitStart, TestConditions, CELSIUS_AS_KELVIN_BELOW_K,

@@ -8,6 +8,7 @@ pub(crate) mod bars;
 pub mod case;
 pub(crate) mod figures;
 pub mod model;
+pub(crate) mod penalty;
 pub(crate) mod render;
 pub(crate) mod run;
 pub(crate) mod summary;

@@ -9,7 +9,8 @@
 use super::bars::{record_samples, record_span, BarLoading, IncidentWave};
 use super::case::{Case, CaseError, LoadingKind, PenaltyBound};
 use super::summary::{HistoryRow, SpringWatch};
-use super::time_step::StableTimeStep;
+pub use super::time_step::SPRING_CHECK_STEPS;
+use super::time_step::{StableTimeStep, CONTACT_BAND, STEP_COUNT_SLACK};
 pub use super::warnings::DOMAIN_CELL_RATIO;
 use super::warnings::{resolution_warning, spring_watch_warning};
 use crate::limits;
@@ -132,13 +133,12 @@ pub struct ShpbModel {
     pub spring_step: Option<SpringWatch>,
 }
 
-/// Steps between two checks of the contact springs' stable step during a run
-/// ([`ShpbModel::spring_step`]).
-pub const SPRING_CHECK_STEPS: usize = 10;
+/// How far the grid may reach beyond the specimen's box, in specimen sizes each way: a corner
+/// beyond it means the run has blown up.
+pub const GRID_REACH: f64 = 3.0;
 
-/// Contact points within this fraction of the point size of a plane at the start are the ones
-/// in contact there (the specimen's end faces), whose springs the nodal bound counts.
-const CONTACT_BAND: f64 = 0.01;
+/// Relative round-off tolerated when a specimen as wide as the bars is checked against them.
+const BAR_FIT_TOLERANCE: f64 = 1e-9;
 
 /// Points per chunk of the history row's sums (fixed, so the sums do not depend on the threads).
 const RECORD_CHUNK: usize = 1024;
@@ -170,15 +170,9 @@ impl ShpbModel {
         let spacing = Vector3::from(case.grid_spacing()?);
         let limits = grid_limits(extent.lo, extent.hi);
         let modulus = material.p_wave_modulus();
-        let stiff = case.contact.penalty.value().unwrap_or(modulus * extent.size);
-        check_size(
-            &case.grid_spacing()?,
-            extent.whole_lo,
-            extent.hi,
-            stiff,
-            modulus * extent.size,
-            case,
-        )?;
+        let auto = super::penalty::auto_penalty(modulus, extent.size);
+        let stiff = case.contact.penalty.value().unwrap_or(auto);
+        check_size(&case.grid_spacing()?, extent.whole_lo, extent.hi, stiff, auto, case)?;
         let grid_limit = spacing.min() / (modulus / material.density()).sqrt();
         let stable_dt = StableTimeStep {
             grid: grid_limit,
@@ -242,26 +236,13 @@ impl ShpbModel {
         self.spring_step = Some(SpringWatch { lowest_s: step, at_s: at });
     }
 
-    /// [`ShpbModel::step`] without the springs' check.
+    /// [`ShpbModel::step`] without the springs' check: the loading chosen when the model was
+    /// built, the prescribed velocity of s_i or the bars, steps the solver.
     fn step_loaded(&mut self) -> Result<(), Unstable> {
-        let s = &mut self.solver;
-        let (t, dt) = (s.time + s.dt, s.dt);
-        let (Some(bars), Some(contact)) = (&mut self.bars, &mut s.contact) else {
-            return s.step();
-        };
-        if let Some(drive) = contact.drive_mut(INCIDENT) {
-            drive.load = bars.incident_load(t) / self.symmetry.copies();
+        match &mut self.bars {
+            None => self.solver.step(),
+            Some(bars) => step_between_bars(&mut self.solver, bars, self.symmetry.copies()),
         }
-        s.step()?;
-        let whole = |d: &ImpedanceDrive| share(*d, self.symmetry.copies());
-        let drives = s
-            .contact
-            .as_ref()
-            .and_then(|c| Some((whole(c.drive(INCIDENT)?), whole(c.drive(TRANSMISSION)?))));
-        if let Some((incident, transmitted)) = drives {
-            bars.observe(s.time, dt, &incident, &transmitted);
-        }
-        Ok(())
     }
 
     /// The forces and kinematics now.
@@ -315,6 +296,22 @@ impl ShpbModel {
     }
 }
 
+/// One step of `s` between the `bars` (the model a `1 / copies` share): the incident bar's load
+/// at the step's end time is set on s_i first, and the faces are recorded after it.
+fn step_between_bars(s: &mut Solver, bars: &mut BarLoading, copies: f64) -> Result<(), Unstable> {
+    let (t, dt) = (s.time + s.dt, s.dt);
+    let Some(contact) = &mut s.contact else { return s.step() };
+    if let Some(drive) = contact.drive_mut(INCIDENT) {
+        drive.load = bars.incident_load(t) / copies;
+    }
+    s.step()?;
+    let Some(c) = &s.contact else { return Ok(()) };
+    if let (Some(incident), Some(transmitted)) = (c.drive(INCIDENT), c.drive(TRANSMISSION)) {
+        bars.observe(s.time, dt, &share(*incident, copies), &share(*transmitted, copies));
+    }
+    Ok(())
+}
+
 /// The initial volume `V0` (m³) and height `l0` (m) of `particles` (the modelled part with
 /// `specimen.symmetry`): the volume of the domains and the extent of their corners along y
 /// (`A0 = V0 / l0`).
@@ -355,8 +352,9 @@ fn bar_loading(
 }
 
 /// The specimen's extent against the specimen-size range (a mesh file in mm is 1000 × too
-/// large) and, between bars, against the bars' diameter, the grid against the specimen ([`crate::shpb::case::check_grid`]) and an explicit
-/// penalty against the automatic one `auto` ([`crate::limits::PENALTY_FACTOR`]).
+/// large) and, between bars, against the bars' diameter, the grid against the specimen
+/// ([`crate::shpb::case::check_grid`]) and an explicit penalty against the automatic one `auto`
+/// ([`crate::limits::PENALTY_FACTOR`]).
 fn check_size(
     spacing: &[f64; 3],
     lo: Vector3<f64>,
@@ -408,7 +406,7 @@ fn check_size(
 /// nominal `specimen.diameter` (a mesh file has its own size).
 pub(crate) fn check_within_bars(case: &Case, extent: Vector3<f64>) -> Result<(), CaseError> {
     let across = extent.x.max(extent.z);
-    if across <= case.bars.diameter * (1.0 + 1e-9) {
+    if across <= case.bars.diameter * (1.0 + BAR_FIT_TOLERANCE) {
         return Ok(());
     }
     Err(CaseError::Invalid {
@@ -542,7 +540,7 @@ fn time_steps(
     };
     let end = case.loading.end_time;
     check_cost(end, dt_target, points)?;
-    let n_steps = (end / dt_target * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    let n_steps = (end / dt_target * (1.0 - STEP_COUNT_SLACK)).ceil().max(1.0) as usize;
     Ok((n_steps, end / n_steps as f64))
 }
 
@@ -559,7 +557,8 @@ fn plane_contact(
     let law = PenaltyLaw { penalty: stiff, friction: case.contact.friction };
     let velocity = if bars.is_some() { 0.0 } else { case.loading.velocity };
     let planes = shpb_planes(extent.lo.y, extent.hi.y, velocity);
-    let mut contact = Contact::new(planes, law, case.contact.points, extent.size, n);
+    let bound = super::penalty::penetration_bound(extent.size);
+    let mut contact = Contact::new(planes, law, case.contact.points, bound, n);
     if let Some(bars) = bars {
         contact.set_drive(INCIDENT, share(bars.drive(true, 0.0), 1.0 / copies));
         contact.set_drive(TRANSMISSION, share(bars.drive(false, 0.0), 1.0 / copies));
@@ -567,11 +566,11 @@ fn plane_contact(
     contact
 }
 
-/// The region the grid may cover: the specimen's box grown by three times its size each way.
-/// A corner beyond it means the run has blown up.
+/// The region the grid may cover: the specimen's box grown by [`GRID_REACH`] times its size
+/// each way.
 fn grid_limits(lo: Vector3<f64>, hi: Vector3<f64>) -> [Vector3<f64>; 2] {
     let size = (hi - lo).max();
-    [lo.add_scalar(-3.0 * size), hi.add_scalar(3.0 * size)]
+    [lo.add_scalar(-GRID_REACH * size), hi.add_scalar(GRID_REACH * size)]
 }
 
 /// Largest distance of a domain corner from the loading axis (x = z = 0), m.

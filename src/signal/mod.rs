@@ -16,6 +16,7 @@ pub(crate) mod savgol;
 pub(crate) mod setup;
 pub mod synthetic;
 pub(crate) mod table;
+pub(crate) mod thresholds;
 pub(crate) mod waves;
 
 pub use dispersion::{BarWaves, Shifter};
