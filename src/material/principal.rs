@@ -161,8 +161,8 @@ impl<T: DualNum<f64> + Copy> PrincipalLaw<T> {
     }
 
     /// As [`PrincipalLaw::update_traced`] with the trial stress `trial` at `eps_trial` and the
-    /// flow stress at the start `at` given ([`Elasticity::principal_stress`] or
-    /// [`Elasticity::principal_stress_stretched`], [`PrincipalLaw::step_start`]: for a caller
+    /// flow stress at the start `at` given ([`super::Elasticity::principal_stress`] or
+    /// [`super::Elasticity::principal_stress_stretched`], [`PrincipalLaw::step_start`]: for a caller
     /// that had them before).
     pub fn update_softened(
         &self,
