@@ -300,9 +300,8 @@ fn a_failed_run_shrinks_the_trust_region_is_reported_and_a_repeated_fit_runs_not
     assert!(first.failed[0].reason.contains("the fake blew up"));
     assert!(rel(first.iterations[1].values[0], 0.5375e9) < 1e-12);
     assert_eq!(first.fd.1, 1e-6);
-    // The fit stops when a step would lower χ² by less than 0.1: against the noise floor
-    // (1e-4 of the peak) that is about 3e-5 of y_inf; it lands 2.2e-7 from y_inf = 1e9 (the
-    // step before the last one converges quadratically on this zero-residual fake).
+    // The fit stops when a step would lower χ² by less than 0.1 of the residuals' variance,
+    // which on this zero-residual fake shrinks with them; it lands 2.2e-7 from y_inf = 1e9.
     assert!(rel(first.values[0], 1e9) < 2e-6, "{}", first.values[0]);
     let calls = runner.calls.load(Ordering::SeqCst);
     assert_eq!(first.work.runs, calls);

@@ -351,7 +351,9 @@ fn the_tutorial_runs_as_written() {
             .expect("fit.toml is TOML");
     for (key, truth) in [("saturation_stress", 1.1e9), ("linear_hardening", 1.4e9)] {
         let value = fit["material"][key].as_float().expect("a number");
-        assert!((value / truth - 1.0).abs() < 1e-7, "{key} = {value}, not {truth}");
+        eprintln!("{key}: relative error {:.2e}", value / truth - 1.0);
+        // Noise-free records: measured 9.3e-11 (linear hardening).
+        assert!((value / truth - 1.0).abs() < 1e-9, "{key} = {value}, not {truth}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

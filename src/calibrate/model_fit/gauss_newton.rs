@@ -29,7 +29,8 @@ pub const RELATIVE_DECREASE: f64 = 1e-10;
 /// A Gauss–Newton step below this fraction of every parameter's standard error ends the fit.
 pub const STEP_OF_ERROR: f64 = 0.01;
 /// A Gauss–Newton step whose predicted decrease of Σr² (the residuals weighted by the records'
-/// noise, so Σr² is χ²) is below this ends the fit: the step moves the parameters by less than
+/// noise, so Σr² is χ²), in units of the residuals' variance s² = Σr² / (N − n), is below this
+/// ends the fit: the step moves the parameters by less than
 /// √0.1 ≈ 0.32 of their joint standard error, so stopping there adds at most 5 % (√1.1) to the
 /// uncertainty the fit reports, while the iterations that would close that gap move the
 /// parameters in steps of a few tenths of a standard error at a full Jacobian each.
@@ -200,6 +201,13 @@ fn chi2(cost: f64, problem: &Problem, points: usize) -> f64 {
     2.0 * points as f64 * cost / problem.weight
 }
 
+/// The variance `s² = Σr² / (N − n)` of `residuals` fitted with `n` free parameters (the
+/// scale of [`Uncertainty::gauss_newton`]'s standard errors), at least the smallest positive.
+fn residual_variance(residuals: &[f64], n: usize) -> f64 {
+    let dof = residuals.len().max(n + 1) - n;
+    (residuals.iter().map(|r| r * r).sum::<f64>() / dof as f64).max(f64::MIN_POSITIVE)
+}
+
 /// The Gauss–Newton step of the last linearization, or why there is none worth taking: a
 /// predicted decrease of χ² below [`MIN_CHI2_DECREASE`], or below [`WITHIN_ONE_ERROR`] after a
 /// step that `gained` (lowered χ² by) less than [`MIN_CHI2_DECREASE`]; or every component
@@ -232,17 +240,22 @@ fn gauss_newton_step(problem: &Problem, gained: f64) -> Result<Step, String> {
     };
     let gradient = DVector::from_vec(lin.gradient());
     let points = lin.residuals.len() as f64;
-    let predicted = -points * gradient.dot(&direction);
+    // Decreases of χ² in units of the residuals' variance s², the scale of the standard errors
+    // the fit reports (s² ≈ 1 for records the model explains to their noise; far below 1 for
+    // noise-free records fitted against their noise floor).
+    let variance = residual_variance(&lin.residuals, free.iter().filter(|f| **f).count());
+    let predicted = -points * gradient.dot(&direction) / variance;
+    let gained = gained / variance;
     if predicted < MIN_CHI2_DECREASE {
         return Err(format!(
-            "converged: the Gauss–Newton step would lower χ² by {predicted:.1e}, less than \
+            "converged: the Gauss–Newton step would lower χ²/s² by {predicted:.1e}, less than \
              {MIN_CHI2_DECREASE} (below {:.2} of the joint standard error)",
             MIN_CHI2_DECREASE.sqrt()
         ));
     }
     if gained < MIN_CHI2_DECREASE && predicted < WITHIN_ONE_ERROR {
         return Err(format!(
-            "converged: the last step lowered χ² by {gained:.1e} and the next would by \
+            "converged: the last step lowered χ²/s² by {gained:.1e} and the next would by \
              {predicted:.1e}, inside one joint standard error"
         ));
     }
