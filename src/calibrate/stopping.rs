@@ -18,7 +18,7 @@
 //! |---|---|---|---|
 //! | [`super::model_fit::gauss_newton::RELATIVE_DECREASE`] | an iteration lowering the objective by less than this fraction ends the fit | 1 | see there |
 //! | [`super::model_fit::gauss_newton::STEP_OF_ERROR`] | a step below this fraction of every parameter's standard error ends the fit | 1 | the records cannot tell it |
-//! | [`super::model_fit::gauss_newton::MIN_CHI2_DECREASE`] | a step predicting a smaller decrease of χ² ends the fit | 1 | 0.32 of the joint standard error: at most 5 % more uncertainty |
+//! | [`super::model_fit::gauss_newton::MIN_CHI2_DECREASE`] | a step predicting a smaller decrease of χ² (in units of the residuals' variance) ends the fit | 1 | 0.32 of the joint standard error: at most 5 % more uncertainty |
 //! | [`super::model_fit::gauss_newton::WITHIN_ONE_ERROR`] | after a step that gained less than `MIN_CHI2_DECREASE`, a step predicting a smaller decrease of χ² ends the fit | 1 | a step inside one joint standard error; the linearization over-predicts in a valley of correlated parameters |
 //! | [`super::model_fit::gauss_newton::FIRST_RADIUS`], [`super::model_fit::gauss_newton::MAX_RADIUS`], [`super::model_fit::gauss_newton::ACCEPT_RATIO`], [`super::model_fit::gauss_newton::SHRINK_RATIO`], [`super::model_fit::gauss_newton::GROW_RATIO`] | the trust region: first and largest radius, and the ratios of actual to predicted decrease that refuse, shrink or grow it | u, u, 1, 1, 1 | see there |
 //! | [`super::model_fit::solve::GRADIENT_TOLERANCE`], [`super::model_fit::solve::COST_TOLERANCE`] | an L-BFGS run ends below this gradient or change of the objective | 1 | near round-off of the objective |
