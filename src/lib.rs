@@ -51,6 +51,9 @@
 extern crate self as shpb_study;
 
 pub mod calibrate;
+// The command-line front end: its doc comments are the `--help` texts, whose indented examples
+// are study files, not Rust, so rustdoc's collection of doctests leaves it out.
+#[cfg(not(doctest))]
 mod cli;
 pub mod export;
 pub mod fe;
@@ -74,6 +77,7 @@ pub use study::{expand, run_study, SolverRunner, StudySpec};
 /// The program `shpb-study` (its `main` is this call): parses the process's arguments, runs
 /// the subcommand, prints a failure as `error: …` on standard error, and returns the exit code:
 /// 0 done, 1 a run failed, 2 bad input.
+#[cfg(not(doctest))]
 pub fn command_line() -> std::process::ExitCode {
     use clap::Parser;
     let args = cli::Cli::parse();
