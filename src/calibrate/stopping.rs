@@ -26,5 +26,14 @@
 //! | [`super::model_fit::fd::MIN_STEP`], [`super::model_fit::fd::MAX_STEP`] | the finite-difference step chosen from a record's noise | u | see there |
 //! | [`super::model_fit::verdict::EXPLAINED_RATIO`], [`super::model_fit::verdict::CHI_SQUARE_SPREADS`] | the verdict on the end: an RMS residual or a χ² beyond these is not the records' noise | 1, spreads | see there |
 //!
+//! The windows a fit and a run's self-analysis compare over (the signal analysis's own
+//! thresholds are listed in `signal::thresholds`):
+//!
+//! | Parameter | Meaning | Unit | Why |
+//! |---|---|---|---|
+//! | [`crate::shpb::analysis::COMPARE_FROM_TRUE_STRAIN`], [`crate::shpb::analysis::COMPARE_TO_FRACTION`] | the window a run's analysis is compared with the homogeneous curve over | 1 | past the elastic rise, before the unloading |
+//! | [`crate::calibrate::equilibrium::EQUILIBRIUM_TOLERANCE`], [`crate::calibrate::equilibrium::RISE_PEAK_FRACTION`], [`crate::calibrate::equilibrium::RISE_PEAK_DIP`] | the rows of an `analyze` output a default curve fit keeps: equilibrium within 10 % after the first stress peak | 1 | see there |
+//! | [`crate::calibrate::model_fit::target::ONSET_FRACTION`] | a model fit's signal starts at this fraction of its peak | 1 | 5 % |
+//!
 //! What a user sets: `--max-iterations` (30 by default), `--step` (the finite-difference step,
 //! [`crate::limits::FD_STEP`]), `--method`, and the fit file's window (docs/calibration.md).

@@ -13,9 +13,6 @@
 //! | [`super::faces::MAX_STEP_RATIO`] | steps of a wave record up to this multiple of its mean are resampled, longer ones are gaps | 1 | history rows fall one or two solver steps apart |
 //! | [`super::dispersion::MAX_AMPLITUDE_FACTOR`] | the dispersion correction's cutoff: where the amplitude factor M1 first reaches it | 1 | d/Λ ≈ 0.61 for ν = 0.29 |
 //! | `dispersion.rs` `MAX_KA`, `SCAN_STEP` | the largest wavenumber k·a solved for, and the scan step bracketing the first root | 1, c/c0 | beyond it the first mode is at the Rayleigh speed to 1e-9; the modes are 0.04 c0 apart |
-//! | [`crate::shpb::analysis::COMPARE_FROM_TRUE_STRAIN`], [`crate::shpb::analysis::COMPARE_TO_FRACTION`] | the window a run's analysis is compared with the homogeneous curve over | 1 | past the elastic rise, before the unloading |
-//! | [`crate::calibrate::equilibrium::EQUILIBRIUM_TOLERANCE`], [`crate::calibrate::equilibrium::RISE_PEAK_FRACTION`], [`crate::calibrate::equilibrium::RISE_PEAK_DIP`] | the rows of an `analyze` output a default curve fit keeps: equilibrium within 10 % after the first stress peak | 1 | see there |
-//! | [`crate::calibrate::model_fit::target::ONSET_FRACTION`] | a model fit's signal starts at this fraction of its peak | 1 | 5 % |
 //!
 //! What a user sets lives in the setup file ([`super::setup::Setup`], docs/analysis.md): the
 //! pulse detection `threshold`, the windows' start and end times, the filter's order and
